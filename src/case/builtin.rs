@@ -1,0 +1,16 @@
+//! Built-in cases, embedded in the binary (the TOML files beside this one).
+
+/// Name and TOML text of every built-in case.
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("plate-steady", include_str!("builtin/plate-steady.toml")),
+    ("wagner", include_str!("builtin/wagner.toml")),
+    ("pitch-heave", include_str!("builtin/pitch-heave.toml")),
+    ("heave-garrick", include_str!("builtin/heave-garrick.toml")),
+    ("lunate-small", include_str!("builtin/lunate-small.toml")),
+    ("chopra-large", include_str!("builtin/chopra-large.toml")),
+];
+
+/// The TOML text of the built-in case `name`.
+pub fn builtin(name: &str) -> Option<&'static str> {
+    BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}

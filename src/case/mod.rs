@@ -1,0 +1,490 @@
+//! Case files: every parameter of a run, named as in the thesis, loaded from TOML (a built-in
+//! case or a file), overridden with `key=value` pairs and validated with one-line errors.
+
+mod builtin;
+
+pub use builtin::{BUILTIN, builtin};
+
+use crate::flow::kernel::{CoreModel, Kernel};
+use crate::flow::panel2d::Panelling;
+use crate::kinematics::{Chopra, Midline, PitchHeave, Translation};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+use std::path::Path;
+
+/// A bad case: which field, what is wrong. Reported on one line, exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct CaseError(pub String);
+
+fn bad(field: &str, value: impl std::fmt::Display, allowed: &str) -> CaseError {
+    CaseError(format!("{field} = {value}: must be {allowed}"))
+}
+
+/// A complete run description.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub body: BodySection,
+    pub motion: Motion,
+    pub time: TimeSection,
+    #[serde(default)]
+    pub wake: WakeSection,
+    #[serde(default)]
+    pub suction: SuctionSection,
+}
+
+/// The body and its discretisation.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BodySection {
+    /// Number of panels N.
+    #[serde(rename = "N")]
+    pub n: usize,
+    #[serde(default = "default_panelling")]
+    pub panelling: Panelling,
+    /// Body length l.
+    #[serde(default = "one")]
+    pub l: f64,
+    /// Body mass per unit span M_b (eq 3.1), uniformly distributed; 0 for a massless plate.
+    #[serde(rename = "M_b", default)]
+    pub mass: f64,
+}
+
+/// The prescribed motion. `U` is the swimming speed (in -X).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Motion {
+    /// Steady flat plate at incidence alpha, starting vortex at infinity (Section 2.5).
+    Steady {
+        #[serde(rename = "U", default = "one")]
+        speed: f64,
+        /// Incidence in radians, nose up.
+        alpha: f64,
+    },
+    /// Plate at incidence alpha started impulsively from rest (Section 2.9).
+    Impulsive {
+        #[serde(rename = "U", default = "one")]
+        speed: f64,
+        alpha: f64,
+    },
+    /// Pitching and heaving plate, h_z = Re([A - iB(s - b)] e^{i omega t}) (eqs 2.94-2.95).
+    PitchHeave {
+        #[serde(rename = "U", default = "one")]
+        speed: f64,
+        #[serde(rename = "A")]
+        heave: f64,
+        #[serde(rename = "B")]
+        pitch: f64,
+        /// Pitch axis b, arc length from the nose.
+        b: f64,
+        omega: f64,
+    },
+    /// Chopra's large-amplitude heave, small angle of attack (eqs 2.111-2.115).
+    Chopra {
+        #[serde(rename = "U", default = "one")]
+        speed: f64,
+        /// Trailing-edge heave amplitude.
+        h: f64,
+        alpha_0: f64,
+        omega: f64,
+    },
+}
+
+/// Time step and run length: `dt` or `steps_per_period`, and `steps`, `periods` or `t_end`.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSection {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steps_per_period: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steps: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub periods: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub t_end: Option<f64>,
+}
+
+/// Shedding, roll-up and simplification of the wake (Sections 2.3.3, 2.7).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WakeSection {
+    /// Shed vortex placed this fraction k back along the trailing edge's last path.
+    #[serde(default = "default_k")]
+    pub k: f64,
+    /// Roll the wake up (eq 2.79); false freezes it where shed (small amplitude).
+    #[serde(default = "yes")]
+    pub rollup: bool,
+    #[serde(default = "default_core")]
+    pub core: CoreModel,
+    #[serde(default = "default_core_radius")]
+    pub core_radius: f64,
+    /// Amalgamation distance D_A behind the trailing edge (eqs 2.80-2.82); absent: never.
+    #[serde(rename = "D_A", skip_serializing_if = "Option::is_none", default)]
+    pub d_a: Option<f64>,
+    /// Truncation distance D_T behind the trailing edge; absent: never.
+    #[serde(rename = "D_T", skip_serializing_if = "Option::is_none", default)]
+    pub d_t: Option<f64>,
+}
+
+impl Default for WakeSection {
+    fn default() -> Self {
+        WakeSection {
+            k: default_k(),
+            rollup: true,
+            core: default_core(),
+            core_radius: default_core_radius(),
+            d_a: None,
+            d_t: None,
+        }
+    }
+}
+
+/// Leading-edge suction (eqs 2.74-2.75).
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SuctionSection {
+    /// Fraction a of the leading panel; default 1/pi (uniform) or 4/pi^2 (cosine).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub a: Option<f64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn yes() -> bool {
+    true
+}
+fn default_k() -> f64 {
+    0.25
+}
+fn default_core() -> CoreModel {
+    CoreModel::Rankine
+}
+fn default_core_radius() -> f64 {
+    1e-6
+}
+fn default_panelling() -> Panelling {
+    Panelling::Cosine
+}
+
+impl Case {
+    /// Loads a built-in case by name or a TOML file by path, applies `key=value` overrides
+    /// and validates the result.
+    pub fn load(name_or_path: &str, overrides: &[String]) -> Result<Case, CaseError> {
+        let (text, origin) = match builtin(name_or_path) {
+            Some(text) => (text.to_string(), format!("built-in case {name_or_path}")),
+            None => {
+                let path = Path::new(name_or_path);
+                if !path.exists() {
+                    let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
+                    return Err(CaseError(format!(
+                        "no built-in case or file named '{name_or_path}' (built-in cases: {})",
+                        names.join(", ")
+                    )));
+                }
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| CaseError(format!("cannot read {name_or_path}: {e}")))?;
+                (text, name_or_path.to_string())
+            }
+        };
+        Case::parse(&text, overrides).map_err(|e| CaseError(format!("{origin}: {}", e.0)))
+    }
+
+    /// Parses case TOML, applies overrides, validates.
+    pub fn parse(text: &str, overrides: &[String]) -> Result<Case, CaseError> {
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
+        for kv in overrides {
+            apply_override(&mut table, kv)?;
+        }
+        let text = toml::to_string(&table).map_err(|e| CaseError(e.to_string()))?;
+        let case: Case = toml::from_str(&text).map_err(|e| toml_error(&text, &e))?;
+        case.validate()?;
+        Ok(case)
+    }
+
+    /// The resolved case as TOML (recorded as metadata with every run).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a case always serialises")
+    }
+
+    /// Checks every numeric field against its allowed range.
+    pub fn validate(&self) -> Result<(), CaseError> {
+        let b = &self.body;
+        if !(2..=20_000).contains(&b.n) {
+            return Err(bad("body.N", b.n, "an integer in [2, 20000]"));
+        }
+        positive("body.l", b.l)?;
+        non_negative("body.M_b", b.mass)?;
+        match self.motion {
+            Motion::Steady { speed, alpha } | Motion::Impulsive { speed, alpha } => {
+                positive("motion.U", speed)?;
+                in_range("motion.alpha", alpha, -PI / 2.0, PI / 2.0, "in (-pi/2, pi/2)")?;
+            }
+            Motion::PitchHeave {
+                speed,
+                heave,
+                pitch,
+                b: axis,
+                omega,
+            } => {
+                positive("motion.U", speed)?;
+                finite("motion.A", heave)?;
+                in_range("motion.B", pitch, -1.0, 1.0, "in (-1, 1) (eq 2.95)")?;
+                finite("motion.b", axis)?;
+                positive("motion.omega", omega)?;
+            }
+            Motion::Chopra {
+                speed,
+                h,
+                alpha_0,
+                omega,
+            } => {
+                positive("motion.U", speed)?;
+                finite("motion.h", h)?;
+                in_range("motion.alpha_0", alpha_0, -PI / 2.0, PI / 2.0, "in (-pi/2, pi/2)")?;
+                positive("motion.omega", omega)?;
+            }
+        }
+        let w = &self.wake;
+        in_range("wake.k", w.k, 0.0, 1.0, "in (0, 1)")?;
+        non_negative("wake.core_radius", w.core_radius)?;
+        if let Some(d) = w.d_a {
+            positive("wake.D_A", d)?;
+        }
+        if let Some(d) = w.d_t {
+            positive("wake.D_T", d)?;
+        }
+        if let Some(a) = self.suction.a {
+            in_range("suction.a", a, 0.0, 1.0, "in (0, 1)")?;
+        }
+        self.timing().map(|_| ())
+    }
+
+    /// Time step and number of steps, resolved from the [time] section.
+    pub fn timing(&self) -> Result<(f64, u64), CaseError> {
+        let t = &self.time;
+        let period = self.midline().period();
+        let dt = match (t.dt, t.steps_per_period) {
+            (Some(_), Some(_)) => {
+                return Err(CaseError(
+                    "time: give dt or steps_per_period, not both".into(),
+                ));
+            }
+            (Some(dt), None) => positive("time.dt", dt)?,
+            (None, Some(n)) => {
+                let n = positive("time.steps_per_period", n)?;
+                let Some(period) = period else {
+                    return Err(CaseError(
+                        "time.steps_per_period: this motion is not periodic; give time.dt".into(),
+                    ));
+                };
+                period / n
+            }
+            // Eq 2.93: a panel length per step.
+            (None, None) => self.body.l / (self.body.n as f64 * self.speed()),
+        };
+        let steps = match (t.steps, t.periods, t.t_end) {
+            (Some(n), None, None) => n,
+            (None, Some(p), None) => {
+                let p = positive("time.periods", p)?;
+                let Some(period) = period else {
+                    return Err(CaseError(
+                        "time.periods: this motion is not periodic; give time.t_end or time.steps"
+                            .into(),
+                    ));
+                };
+                (p * period / dt).round() as u64
+            }
+            (None, None, Some(t_end)) => (positive("time.t_end", t_end)? / dt).round() as u64,
+            (None, None, None) => {
+                return Err(CaseError(
+                    "time: give one of steps, periods or t_end".into(),
+                ));
+            }
+            _ => {
+                return Err(CaseError(
+                    "time: give only one of steps, periods or t_end".into(),
+                ));
+            }
+        };
+        if !(1..=50_000_000).contains(&steps) {
+            return Err(bad("time.steps", steps, "in [1, 50000000]"));
+        }
+        Ok((dt, steps))
+    }
+
+    /// Swimming speed U.
+    pub fn speed(&self) -> f64 {
+        match self.motion {
+            Motion::Steady { speed, .. }
+            | Motion::Impulsive { speed, .. }
+            | Motion::PitchHeave { speed, .. }
+            | Motion::Chopra { speed, .. } => speed,
+        }
+    }
+
+    /// Whether the flow is solved as steady (no shedding, Section 2.5).
+    pub fn is_steady(&self) -> bool {
+        matches!(self.motion, Motion::Steady { .. })
+    }
+
+    /// The body-frame midline this case prescribes.
+    pub fn midline(&self) -> Box<dyn Midline> {
+        let l = self.body.l;
+        match self.motion {
+            Motion::Steady { alpha, .. } | Motion::Impulsive { alpha, .. } => {
+                Box::new(Translation { length: l, alpha })
+            }
+            Motion::PitchHeave {
+                heave,
+                pitch,
+                b,
+                omega,
+                ..
+            } => Box::new(PitchHeave {
+                length: l,
+                heave,
+                pitch,
+                axis: b,
+                omega,
+            }),
+            Motion::Chopra {
+                speed,
+                h,
+                alpha_0,
+                omega,
+            } => Box::new(Chopra {
+                length: l,
+                speed,
+                heave: h,
+                alpha_0,
+                omega,
+            }),
+        }
+    }
+
+    pub fn kernel(&self) -> Kernel {
+        Kernel {
+            model: self.wake.core,
+            radius: self.wake.core_radius,
+        }
+    }
+
+    /// Suction fraction a (Section 2.6, Fig. 2.4). The defaults are the large-N limits of
+    /// the a that makes eq 2.77 exact on the steady plate: 1/pi = 0.3183 for uniform and
+    /// 4/pi^2 = 0.4053 for cosine panels (the thesis read 0.315 and 0.40 off Fig. 2.4).
+    pub fn suction_fraction(&self) -> f64 {
+        self.suction.a.unwrap_or(match self.body.panelling {
+            Panelling::Uniform => 1.0 / PI,
+            Panelling::Cosine => 4.0 / (PI * PI),
+        })
+    }
+}
+
+fn finite(field: &str, v: f64) -> Result<f64, CaseError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(bad(field, v, "a finite number"))
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<f64, CaseError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(bad(field, v, "a finite number > 0"))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<f64, CaseError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(bad(field, v, "a finite number >= 0"))
+    }
+}
+
+fn in_range(field: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<f64, CaseError> {
+    if v.is_finite() && v > lo && v < hi {
+        Ok(v)
+    } else {
+        Err(bad(field, v, allowed))
+    }
+}
+
+/// One line for a TOML or schema error: the line it points at and what is wrong.
+fn toml_error(text: &str, e: &toml::de::Error) -> CaseError {
+    let at = e.span().map(|span| {
+        let line_no = text[..span.start].matches('\n').count() + 1;
+        let line = text.lines().nth(line_no - 1).unwrap_or("").trim();
+        format!(" at line {line_no} (`{line}`)")
+    });
+    CaseError(format!(
+        "{}{}",
+        e.message().trim().replace('\n', " "),
+        at.unwrap_or_default()
+    ))
+}
+
+/// Sets `section.key=value` in the case table; the value is read as TOML (a number, boolean,
+/// string or array), or as a plain string when it is not valid TOML.
+fn apply_override(table: &mut toml::Table, kv: &str) -> Result<(), CaseError> {
+    let Some((key, value)) = kv.split_once('=') else {
+        return Err(CaseError(format!("--set {kv}: expected key=value")));
+    };
+    let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(value.to_string()));
+    let mut parts: Vec<&str> = key.trim().split('.').collect();
+    let last = parts.pop().unwrap_or_default();
+    let mut node = table;
+    for p in parts {
+        node = node
+            .entry(p)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .ok_or_else(|| CaseError(format!("--set {kv}: {p} is not a section")))?;
+    }
+    node.insert(last.to_string(), value);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_case_loads() {
+        for (name, _) in BUILTIN {
+            let case = Case::load(name, &[]).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(&case.name, name);
+            // The recorded TOML round-trips to the same case.
+            assert_eq!(Case::parse(&case.to_toml(), &[]).unwrap(), case);
+        }
+    }
+
+    #[test]
+    fn overrides_and_errors_name_the_field() {
+        let c = Case::load("wagner", &["body.N=20".into(), "wake.core=\"scully\"".into()]).unwrap();
+        assert_eq!(c.body.n, 20);
+        assert_eq!(c.wake.core, CoreModel::Scully);
+        let e = Case::load("wagner", &["body.N=0".into()]).unwrap_err();
+        assert!(e.0.contains("body.N = 0"), "{e}");
+        let e = Case::load("wagner", &["time.dt=-1".into()]).unwrap_err();
+        assert!(e.0.contains("time.dt = -1"), "{e}");
+        let e = Case::load("wagner", &["motion.alpha=nan".into()]).unwrap_err();
+        assert!(e.0.contains("motion.alpha = NaN"), "{e}");
+        let e = Case::load("wagner", &["body.colour=1".into()]).unwrap_err();
+        assert!(e.0.contains("unknown field `colour`"), "{e}");
+        let e = Case::load("no-such-case.toml", &[]).unwrap_err();
+        assert!(e.0.contains("no built-in case or file"), "{e}");
+    }
+}

@@ -1,0 +1,101 @@
+//! The MCAP sink: JSON messages with JSON Schemas, zstd chunks, indexes and statistics on.
+
+use super::schemas::{self, Topic};
+use super::{Sink, StepRecord};
+use anyhow::Context;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+/// Writes every step record to an MCAP file.
+pub struct McapSink {
+    writer: Option<mcap::Writer<BufWriter<File>>>,
+    channels: BTreeMap<&'static str, u16>,
+    sequence: u32,
+    path: PathBuf,
+}
+
+/// log_time and publish_time: simulated time in nanoseconds.
+pub fn log_time(t: f64) -> u64 {
+    (t * 1e9).round() as u64
+}
+
+impl McapSink {
+    /// Creates the file and writes the schemas, channels and the `case` metadata record.
+    pub fn create(path: &Path, case_toml: &str) -> anyhow::Result<Self> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        let mut writer = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("")
+            .create(BufWriter::new(file))?;
+        let mut channels = BTreeMap::new();
+        for (Topic {
+            topic, schema_name, ..
+        }, text) in schemas::all()
+        {
+            let schema = writer.add_schema(schema_name, "jsonschema", text.as_bytes())?;
+            let id = writer.add_channel(schema, topic, "json", &BTreeMap::new())?;
+            channels.insert(topic, id);
+        }
+        writer.write_metadata(&mcap::records::Metadata {
+            name: "case".into(),
+            metadata: BTreeMap::from([
+                ("toml".to_string(), case_toml.to_string()),
+                ("program".to_string(), "undulate".to_string()),
+                ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+            ]),
+        })?;
+        Ok(McapSink {
+            writer: Some(writer),
+            channels,
+            sequence: 0,
+            path: path.to_path_buf(),
+        })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn write<T: Serialize>(&mut self, topic: &Topic, t: f64, msg: &T) -> anyhow::Result<()> {
+        let data = serde_json::to_vec(msg)?;
+        self.sequence += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id: self.channels[topic.topic],
+            sequence: self.sequence,
+            log_time: log_time(t),
+            publish_time: log_time(t),
+        };
+        let writer = self.writer.as_mut().context("MCAP writer already finished")?;
+        writer.write_to_known_channel(&header, &data)?;
+        Ok(())
+    }
+}
+
+impl Sink for McapSink {
+    fn record(&mut self, step: &StepRecord) -> anyhow::Result<()> {
+        let t = step.t();
+        self.write(&schemas::BODY, t, &step.body)?;
+        self.write(&schemas::WAKE, t, &step.wake)?;
+        self.write(&schemas::LOADS, t, &step.loads)
+    }
+
+    fn finish(&mut self) -> anyhow::Result<()> {
+        if let Some(mut w) = self.writer.take() {
+            w.finish()?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for McapSink {
+    /// A sink dropped on an early return still leaves a readable file.
+    fn drop(&mut self) {
+        let _ = self.finish();
+    }
+}

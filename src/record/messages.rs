@@ -1,0 +1,101 @@
+//! Message types, one per topic. Everything is non-dimensional (l = 1, U = 1, rho = 1 unless
+//! the case says otherwise). Flat numeric arrays only, no optional fields (Foxglove's rules).
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// Body pose at one step: nodes, collocation points, normals and body velocity (topic /body).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "undulate.Body")]
+pub struct Body {
+    /// Step number, 1 for the first solved step.
+    pub step: u64,
+    /// Simulated time t (non-dimensional, l/U units).
+    pub t: f64,
+    /// Arc length of each panel node from the nose (N + 1 values).
+    pub s: Vec<f64>,
+    /// Lab-frame X of each node (swimming direction is -X).
+    pub x: Vec<f64>,
+    /// Lab-frame Z (lateral) of each node.
+    pub z: Vec<f64>,
+    /// Lab-frame X of each collocation point (N values, three-quarter chord of each panel).
+    pub xc: Vec<f64>,
+    /// Lab-frame Z of each collocation point.
+    pub zc: Vec<f64>,
+    /// Arc length of each collocation point.
+    pub sc: Vec<f64>,
+    /// X component of the unit normal at each collocation point (upper side, +Z for a plate).
+    pub nx: Vec<f64>,
+    /// Z component of the unit normal at each collocation point.
+    pub nz: Vec<f64>,
+    /// Body velocity in X at each collocation point.
+    pub u: Vec<f64>,
+    /// Body velocity in Z at each collocation point.
+    pub w: Vec<f64>,
+}
+
+/// Free wake vortices at one step, oldest first (topic /wake).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "undulate.Wake")]
+pub struct Wake {
+    pub step: u64,
+    pub t: f64,
+    /// Lab-frame X of each free vortex.
+    pub x: Vec<f64>,
+    /// Lab-frame Z of each free vortex.
+    pub z: Vec<f64>,
+    /// Circulation of each free vortex, positive clockwise (eq 2.4).
+    pub gamma: Vec<f64>,
+    /// Total wake circulation (equal and opposite to the bound circulation, Kelvin).
+    pub circulation: f64,
+}
+
+/// Pressure jump, bound strengths and integrated forces at one step (topic /loads).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "undulate.Loads")]
+pub struct Loads {
+    pub step: u64,
+    pub t: f64,
+    /// Arc length of each collocation point.
+    pub sc: Vec<f64>,
+    /// Pressure jump dp = P(lower) - P(upper) at each collocation point, on rho U^2 (eq 2.47).
+    pub dp: Vec<f64>,
+    /// Bound vortex strengths Gamma_j, positive clockwise.
+    pub gamma: Vec<f64>,
+    /// Total hydrodynamic force in +Z (pressure jump plus suction), per unit span (eq 2.48).
+    pub lift: f64,
+    /// Total hydrodynamic force in -X (pressure jump plus suction), per unit span (eq 2.49).
+    pub thrust: f64,
+    /// Magnitude of the leading-edge suction force (eq 2.74).
+    pub suction: f64,
+    /// Moment of the hydrodynamic forces about the mean nose position X_0 = (-Ut, 0),
+    /// Y-component of r ^ F with r = (X, Z) (eq 3.9).
+    pub moment: f64,
+    /// Lift coefficient lift / (0.5 rho U^2 l).
+    pub cl: f64,
+    /// Thrust coefficient thrust / (0.5 rho U^2 l).
+    pub ct: f64,
+    /// Rate of change of the body's X momentum, integral of m_b X'' ds.
+    pub inertia_x: f64,
+    /// Rate of change of the body's Z momentum, integral of m_b Z'' ds.
+    pub inertia_z: f64,
+    /// Rate of change of the body's angular momentum about X_0, integral of (X - X_0) ^ m_b X'' ds.
+    pub inertia_moment: f64,
+}
+
+/// Everything the solver says about one step; sinks pick what they write.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepRecord {
+    pub body: Body,
+    pub wake: Wake,
+    pub loads: Loads,
+}
+
+impl StepRecord {
+    pub fn step(&self) -> u64 {
+        self.loads.step
+    }
+    pub fn t(&self) -> f64 {
+        self.loads.t
+    }
+}

@@ -1,0 +1,16 @@
+//! Step records and their sinks: the typed messages of the recording contract (DESIGN.md),
+//! the MCAP writer, and reading recordings back.
+
+pub mod mcap_sink;
+pub mod messages;
+pub mod reader;
+pub mod schemas;
+
+pub use messages::{Body, Loads, StepRecord, Wake};
+
+/// Where step records go. The solver calls `record` once per step and `finish` once at the
+/// end (also after an error), and knows nothing else of what a sink does.
+pub trait Sink {
+    fn record(&mut self, step: &StepRecord) -> anyhow::Result<()>;
+    fn finish(&mut self) -> anyhow::Result<()>;
+}

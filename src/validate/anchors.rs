@@ -1,0 +1,312 @@
+//! Validation anchors (DESIGN.md): each runs a built-in case and compares it with theory.
+
+use super::theory::{
+    PitchHeaveTheory, WAGNER_EXACT, garrick_heave_ct, theodorsen,
+};
+use crate::case::{Case, Motion};
+use crate::record::StepRecord;
+use crate::sim::run_collect;
+use nalgebra::Complex;
+use std::f64::consts::PI;
+
+/// One comparison: what, the reference value, what we computed, the error and its bound.
+#[derive(Clone, Debug)]
+pub struct Anchor {
+    pub name: String,
+    pub reference: f64,
+    pub computed: f64,
+    /// Error as the anchor defines it (relative unless the name says otherwise).
+    pub error: f64,
+    pub tolerance: f64,
+}
+
+impl Anchor {
+    fn new(name: impl Into<String>, reference: f64, computed: f64, error: f64, tol: f64) -> Self {
+        Anchor {
+            name: name.into(),
+            reference,
+            computed,
+            error,
+            tolerance: tol,
+        }
+    }
+
+    fn relative(name: impl Into<String>, reference: f64, computed: f64, tol: f64) -> Self {
+        let err = (computed - reference).abs() / reference.abs();
+        Anchor::new(name, reference, computed, err, tol)
+    }
+
+    pub fn passed(&self) -> bool {
+        self.error <= self.tolerance
+    }
+}
+
+fn load(name: &str, overrides: &[String]) -> Case {
+    Case::load(name, overrides).expect("built-in cases are valid")
+}
+
+fn run(case: &Case) -> Vec<StepRecord> {
+    run_collect(case).expect("built-in cases run")
+}
+
+fn alpha_and_speed(case: &Case) -> (f64, f64) {
+    match case.motion {
+        Motion::Steady { speed, alpha } | Motion::Impulsive { speed, alpha } => (alpha, speed),
+        _ => panic!("{} is not a translating plate", case.name),
+    }
+}
+
+/// Steady plate (2.50-2.52, 2.60-2.62): total circulation, the bound distribution away from
+/// the edges (each vortex against the thin-airfoil circulation it represents), suction, and
+/// the cancelling X-force.
+pub fn steady_plate(n: usize) -> Vec<Anchor> {
+    let case = load("plate-steady", &[format!("body.N={n}")]);
+    let (alpha, u) = alpha_and_speed(&case);
+    let l = case.body.l;
+    let rec = run(&case).pop().expect("one step");
+    let gamma = &rec.loads.gamma;
+    let total: f64 = gamma.iter().sum();
+    let exact_total = PI * l * u * alpha.sin();
+    // Bound vortex j carries the sheet between collocation points j-1 and j (the nose for
+    // j = 0): compare Gamma_j with the integral of gamma = 2U sin(alpha) sqrt((l - s)/s) over
+    // that interval, U l sin(alpha) [th + sin th] with s = l(1 - cos th)/2.
+    let theta = |s: f64| (1.0 - 2.0 * s / l).acos();
+    let prim = |s: f64| u * l * alpha.sin() * (theta(s) + theta(s).sin());
+    let (s, sc) = (&rec.body.s, &rec.loads.sc);
+    let dist_err = (1..gamma.len())
+        .filter(|&j| s[j] >= 0.1 * l && s[j + 1] <= 0.9 * l)
+        .map(|j| {
+            let exact = prim(sc[j]) - prim(sc[j - 1]);
+            (gamma[j] - exact).abs() / exact.abs()
+        })
+        .fold(0.0, f64::max);
+    let suction_exact = PI * l * u * u * alpha.sin().powi(2);
+    let net_x = rec.loads.thrust;
+    vec![
+        Anchor::relative(
+            format!("steady plate N={n}: sum Gamma = pi l U sin(alpha)"),
+            exact_total,
+            total,
+            1e-6,
+        ),
+        Anchor::new(
+            format!("steady plate N={n}: bound distribution, max rel. error on 0.1 < s < 0.9"),
+            0.0,
+            dist_err,
+            dist_err,
+            0.01,
+        ),
+        Anchor::relative(
+            format!("steady plate N={n}: suction = pi rho l U^2 sin^2(alpha)"),
+            suction_exact,
+            rec.loads.suction,
+            0.01,
+        ),
+        Anchor::new(
+            format!("steady plate N={n}: net X-force / suction"),
+            0.0,
+            net_x,
+            net_x.abs() / suction_exact,
+            0.01,
+        ),
+    ]
+}
+
+/// C_L(t)/C_L(inf) of the impulsively started plate with N panels, at step times.
+pub fn wagner_history(n: usize, alpha: Option<f64>) -> (Vec<f64>, Vec<f64>) {
+    let mut set = vec![format!("body.N={n}"), "time.t_end=5.2".into()];
+    set.extend(alpha.map(|a| format!("motion.alpha={a}")));
+    let case = load("wagner", &set);
+    let (alpha, _) = alpha_and_speed(&case);
+    let cl_inf = 2.0 * PI * alpha.sin();
+    let recs = run(&case);
+    (
+        recs.iter().map(|r| r.t()).collect(),
+        recs.iter().map(|r| r.loads.cl / cl_inf).collect(),
+    )
+}
+
+/// Linear interpolation of a sampled history.
+fn interp(t: &[f64], y: &[f64], at: f64) -> f64 {
+    let i = t.partition_point(|&x| x < at).clamp(1, t.len() - 1);
+    let f = (at - t[i - 1]) / (t[i] - t[i - 1]);
+    y[i - 1] + f * (y[i] - y[i - 1])
+}
+
+/// Wagner (Section 2.9): C_L/C_L(inf) at s = 2, 5, 10 half-chords (t = s c / 2U), at the
+/// case's incidence (5 degrees) or at `alpha`.
+pub fn wagner(n: usize, alpha: Option<f64>) -> Vec<Anchor> {
+    let (t, ratio) = wagner_history(n, alpha);
+    WAGNER_EXACT
+        .iter()
+        .filter(|(s, _)| *s >= 2.0)
+        .map(|&(s, phi)| {
+            Anchor::relative(
+                format!("Wagner N={n}: C_L/C_L(inf) at s = {s} half-chords"),
+                phi,
+                interp(&t, &ratio, s / 2.0),
+                0.02,
+            )
+        })
+        .collect()
+}
+
+/// Samples of the last full period of a periodic run.
+fn last_period(case: &Case, recs: &[StepRecord]) -> Vec<StepRecord> {
+    let (dt, _) = case.timing().expect("valid");
+    let period = case.midline().period().expect("periodic");
+    let per = (period / dt).round() as usize;
+    recs[recs.len() - per..].to_vec()
+}
+
+/// First Fourier harmonic of y(t) over one period: complex amplitude c, y ~ Re(c e^{iwt}).
+fn first_harmonic(t: &[f64], y: &[f64], omega: f64) -> Complex<f64> {
+    let sum: Complex<f64> = t
+        .iter()
+        .zip(y)
+        .map(|(&t, &y)| y * Complex::from_polar(1.0, -omega * t))
+        .sum();
+    sum * (2.0 / t.len() as f64)
+}
+
+fn pitch_heave_theory(case: &Case) -> PitchHeaveTheory {
+    match case.motion {
+        Motion::PitchHeave {
+            speed,
+            heave,
+            pitch,
+            b,
+            omega,
+        } => PitchHeaveTheory::new(case.body.l, speed, heave, pitch, b, omega),
+        _ => panic!("{} is not a pitch-heave case", case.name),
+    }
+}
+
+/// Pitching and heaving plate (Section 2.10): lift amplitude and phase against
+/// Theodorsen/Johnson once periodic.
+pub fn pitch_heave(n: usize) -> Vec<Anchor> {
+    let case = load("pitch-heave", &[format!("body.N={n}")]);
+    let th = pitch_heave_theory(&case);
+    let recs = last_period(&case, &run(&case));
+    let t: Vec<f64> = recs.iter().map(|r| r.t()).collect();
+    let cl: Vec<f64> = recs.iter().map(|r| r.loads.cl).collect();
+    let c = first_harmonic(&t, &cl, th.omega);
+    let c_ref = th.cl_amplitude();
+    let phase = ((c / c_ref).arg()).to_degrees();
+    vec![
+        Anchor::relative(
+            format!("pitch-heave N={n}: C_L amplitude (Theodorsen)"),
+            c_ref.norm(),
+            c.norm(),
+            0.02,
+        ),
+        Anchor::new(
+            format!("pitch-heave N={n}: C_L phase error, degrees"),
+            c_ref.arg().to_degrees(),
+            c.arg().to_degrees(),
+            phase.abs(),
+            2.0,
+        ),
+    ]
+}
+
+/// Pitching and heaving plate: the pressure jump at four instants of the first half of the
+/// last period against Johnson's distribution on 0.1 l < s < 0.95 l, as the largest error on
+/// the instant's peak |dp| (Fig. 2.13).
+pub fn pitch_heave_pressure(n: usize) -> Vec<Anchor> {
+    let case = load("pitch-heave", &[format!("body.N={n}")]);
+    let th = pitch_heave_theory(&case);
+    let recs = last_period(&case, &run(&case));
+    let per = recs.len();
+    let l = case.body.l;
+    (1..=4)
+        .map(|q| {
+            let r = &recs[q * per / 8 - 1];
+            let (sc, dp) = (&r.loads.sc, &r.loads.dp);
+            let keep: Vec<usize> = (0..sc.len())
+                .filter(|&j| sc[j] > 0.1 * l && sc[j] < 0.95 * l)
+                .collect();
+            let exact: Vec<f64> = keep.iter().map(|&j| th.dp(sc[j], r.t())).collect();
+            let peak = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let err = keep
+                .iter()
+                .zip(&exact)
+                .map(|(&j, e)| (dp[j] - e).abs())
+                .fold(0.0, f64::max)
+                / peak;
+            Anchor::new(
+                format!("pitch-heave N={n}: dp at t = {:.3}, max error / peak", r.t()),
+                0.0,
+                err,
+                err,
+                0.05,
+            )
+        })
+        .collect()
+}
+
+/// Largest error of the pressure jump on the trailing 5% of the pitch-heave plate over the
+/// first half of the last period, on the peak |dp| (reported, not an anchor).
+pub fn trailing_edge_pressure_error(n: usize) -> f64 {
+    let case = load("pitch-heave", &[format!("body.N={n}")]);
+    let th = pitch_heave_theory(&case);
+    let recs = last_period(&case, &run(&case));
+    recs[..recs.len() / 2]
+        .iter()
+        .map(|r| {
+            let (sc, dp) = (&r.loads.sc, &r.loads.dp);
+            let peak = sc.iter().fold(0.0f64, |m, &s| m.max(th.dp(s, r.t()).abs()));
+            (0..sc.len())
+                .filter(|&j| sc[j] >= 0.95 * case.body.l)
+                .map(|j| (dp[j] - th.dp(sc[j], r.t())).abs() / peak)
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Heaving plate: mean thrust coefficient over the last period against Garrick.
+pub fn garrick(n: usize) -> Anchor {
+    let case = load("heave-garrick", &[format!("body.N={n}")]);
+    let Motion::PitchHeave {
+        speed,
+        heave,
+        omega,
+        ..
+    } = case.motion
+    else {
+        panic!("heave-garrick is a pitch-heave case")
+    };
+    let c = case.body.l;
+    let k = omega * c / (2.0 * speed);
+    let recs = last_period(&case, &run(&case));
+    let mean = recs.iter().map(|r| r.loads.ct).sum::<f64>() / recs.len() as f64;
+    Anchor::relative(
+        format!("heave N={n}: mean C_T against Garrick (k = {k}, H/c = {})", heave / c),
+        garrick_heave_ct(k, heave / c),
+        mean,
+        0.03,
+    )
+}
+
+/// Theodorsen's function itself, against the tabulated C(k) (a check of the reference).
+pub fn theodorsen_table() -> Vec<Anchor> {
+    [(0.1, 0.8319, -0.1723), (0.5, 0.5979, -0.1507), (1.0, 0.5394, -0.1003)]
+        .into_iter()
+        .map(|(k, re, im)| {
+            let c = theodorsen(k);
+            let err = (c - Complex::new(re, im)).norm();
+            Anchor::new(format!("Theodorsen |C({k}) - table|"), re, c.re, err, 1e-4)
+        })
+        .collect()
+}
+
+/// Every anchor, as `undulate validate` prints them.
+pub fn all_anchors() -> Vec<Anchor> {
+    let mut out = theodorsen_table();
+    out.extend(steady_plate(40));
+    out.extend(wagner(50, None));
+    out.extend(pitch_heave(40));
+    out.extend(pitch_heave_pressure(40));
+    out.push(garrick(80));
+    out
+}

@@ -1,0 +1,7 @@
+//! Analytic references the panel method must reproduce, and the anchor table printed by
+//! `undulate validate` (the integration tests assert the same anchors).
+
+pub mod anchors;
+pub mod theory;
+
+pub use anchors::{Anchor, all_anchors};

@@ -1,0 +1,166 @@
+//! The command line end to end: run, inspect, export, bad input; recordings read back with
+//! the mcap crate and with Python's `mcap` package.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::{Command, Output};
+use undulate::case::Case;
+use undulate::record::reader::Recording;
+
+fn undulate(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_undulate"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn short_wagner(out: &Path) -> Output {
+    undulate(&[
+        "run",
+        "wagner",
+        "--set",
+        "time.t_end=0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+const TOPICS: [&str; 3] = ["/body", "/loads", "/wake"];
+
+#[test]
+fn run_writes_a_recording_that_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("w.mcap");
+    let o = short_wagner(&out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = String::from_utf8_lossy(&o.stdout);
+    assert!(summary.contains("25 steps") && summary.contains("mean C_T"), "{summary}");
+
+    // What the solver reports for the same case, in process.
+    let case = Case::load("wagner", &["time.t_end=0.5".into()]).unwrap();
+    let solved = undulate::sim::run_collect(&case).unwrap();
+
+    let rec = Recording::open(&out).unwrap();
+    let topics = rec.topics().unwrap();
+    assert_eq!(topics.keys().cloned().collect::<Vec<_>>(), TOPICS);
+    for t in topics.values() {
+        assert_eq!(t.count, 25);
+        assert_eq!(t.first, 20_000_000); // dt = 0.02: log time is t in ns
+    }
+    let fields = |topic: &str| topics[topic].fields.join(",");
+    for f in ["s[]", "x[]", "z[]", "xc[]", "zc[]", "sc[]", "nx[]", "nz[]", "u[]", "w[]"] {
+        assert!(fields("/body").contains(f), "/body lacks {f}");
+    }
+    for f in ["x[]", "z[]", "gamma[]"] {
+        assert!(fields("/wake").contains(f), "/wake lacks {f}");
+    }
+    for f in [
+        "sc[]", "dp[]", "gamma[]", "lift", "thrust", "suction", "moment", "cl", "ct",
+        "inertia_x", "inertia_z", "inertia_moment",
+    ] {
+        assert!(fields("/loads").contains(f), "/loads lacks {f}");
+    }
+    let cl: Vec<f64> = rec
+        .messages()
+        .map(|m| m.unwrap())
+        .filter(|m| m.topic == "/loads")
+        .map(|m| m.json["cl"].as_f64().unwrap())
+        .collect();
+    let expect: Vec<f64> = solved.iter().map(|r| r.loads.cl).collect();
+    assert_eq!(cl, expect);
+    let meta = rec.metadata().unwrap();
+    assert_eq!(Case::parse(&meta["case"]["toml"], &[]).unwrap(), case);
+
+    // inspect and export
+    let o = undulate(&["inspect", out.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && text.contains("/loads") && text.contains("kind = \"impulsive\""));
+    let o = undulate(&["export", out.to_str().unwrap(), "--topic", "/loads", "--fields", "t,cl,ct", "--csv"]);
+    let csv = String::from_utf8_lossy(&o.stdout);
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "t,cl,ct");
+    assert_eq!(lines.len(), 26);
+    let first_cl: f64 = lines[1].split(',').nth(1).unwrap().parse().unwrap();
+    assert_eq!(first_cl, expect[0]);
+    let o = undulate(&["export", out.to_str().unwrap(), "--fields", "dp"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// Python's `mcap` package reads the same file: topics, counts, schemas, cl values.
+#[test]
+fn python_mcap_reads_the_recording() {
+    let has_mcap = Command::new("python3")
+        .args(["-c", "import mcap"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !has_mcap {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install Python's mcap package (.ci/run)"
+        );
+        eprintln!("SKIPPED: Python package `mcap` not installed (pip install -r tests/python/requirements.txt)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("w.mcap");
+    assert!(short_wagner(&out).status.success());
+    let o = Command::new("python3")
+        .args(["tests/python/read_mcap.py", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let counts: BTreeMap<String, u64> = serde_json::from_value(report["counts"].clone()).unwrap();
+    assert_eq!(counts, TOPICS.iter().map(|t| (t.to_string(), 25)).collect());
+    assert_eq!(report["schema_encoding"], "jsonschema");
+    assert_eq!(report["message_encoding"], "json");
+    assert_eq!(report["compression"], "zstd");
+    let case = Case::load("wagner", &["time.t_end=0.5".into()]).unwrap();
+    let expect: Vec<f64> = undulate::sim::run_collect(&case)
+        .unwrap()
+        .iter()
+        .map(|r| r.loads.cl)
+        .collect();
+    let cl: Vec<f64> = serde_json::from_value(report["cl"].clone()).unwrap();
+    assert_eq!(cl, expect);
+}
+
+#[test]
+fn bad_input_is_one_line_exit_2_and_no_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad_file = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad_file,
+        undulate::case::builtin("wagner").unwrap().replace("N = 50", "N = 50\nfins = 3"),
+    )
+    .unwrap();
+    let cases: [(&[&str], &str); 6] = [
+        (&["wagner", "--set", "body.N=0"], "body.N = 0"),
+        (&["wagner", "--set", "time.dt=0"], "time.dt = 0"),
+        (&["wagner", "--set", "time.dt=-0.1"], "time.dt = -0.1"),
+        (&["wagner", "--set", "motion.alpha=nan"], "motion.alpha = NaN"),
+        (&[bad_file.to_str().unwrap()], "unknown field `fins`"),
+        (&["missing-case.toml"], "no built-in case or file named 'missing-case.toml'"),
+    ];
+    for (args, expect) in cases {
+        let out = dir.path().join("never.mcap");
+        let mut full = vec!["run"];
+        full.extend_from_slice(args);
+        full.extend_from_slice(&["--out", out.to_str().unwrap()]);
+        let o = undulate(&full);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} wrote a recording");
+    }
+}
+
+#[test]
+fn cases_lists_every_builtin() {
+    let o = undulate(&["cases"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for (name, _) in undulate::case::BUILTIN {
+        assert!(text.contains(name), "{name} missing from:\n{text}");
+    }
+}

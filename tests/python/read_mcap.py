@@ -1,0 +1,29 @@
+"""Reads an undulate MCAP recording with Python's `mcap` package and prints a JSON report:
+message counts per topic, encodings, chunk compression and the /loads cl values."""
+import json
+import sys
+from collections import Counter
+
+from mcap.reader import make_reader
+
+with open(sys.argv[1], "rb") as f:
+    reader = make_reader(f)
+    summary = reader.get_summary()
+    counts, cl = Counter(), []
+    schema_enc, msg_enc = set(), set()
+    for schema, channel, message in reader.iter_messages():
+        counts[channel.topic] += 1
+        schema_enc.add(schema.encoding)
+        msg_enc.add(channel.message_encoding)
+        body = json.loads(message.data)
+        assert body["step"] >= 1 and message.log_time == round(body["t"] * 1e9)
+        if channel.topic == "/loads":
+            cl.append(body["cl"])
+    compression = {c.compression for c in summary.chunk_indexes}
+    print(json.dumps({
+        "counts": counts,
+        "schema_encoding": schema_enc.pop(),
+        "message_encoding": msg_enc.pop(),
+        "compression": compression.pop(),
+        "cl": cl,
+    }))
