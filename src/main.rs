@@ -15,7 +15,10 @@ use undulate::record::{Sink, schemas};
 use undulate::sim::{RunOutcome, Simulation};
 
 #[derive(Parser)]
-#[command(version, about = "Unsteady vortex panel methods for undulatory swimming")]
+#[command(
+    version,
+    about = "Unsteady vortex panel methods for undulatory swimming"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -128,7 +131,8 @@ fn open_recording(file: &Path) -> anyhow::Result<Recording> {
 fn run(case_arg: &str, out: Option<PathBuf>, set: &[String]) -> anyhow::Result<ExitCode> {
     let case = Case::load(case_arg, set).map_err(UsageError::from)?;
     let mut sim = Simulation::new(&case).map_err(UsageError::from)?;
-    let out = out.unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.mcap", case.name)));
+    let out =
+        out.unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.mcap", case.name)));
     let mut sinks: Vec<Box<dyn Sink>> = vec![Box::new(McapSink::create(&out, &case.to_toml())?)];
 
     let stop = Arc::new(AtomicBool::new(false));
@@ -173,7 +177,11 @@ fn run(case_arg: &str, out: Option<PathBuf>, set: &[String]) -> anyhow::Result<E
         1e3 * wall / steps.max(1) as f64,
         mean(|h| h.2),
         mean(|h| h.1),
-        if per.is_some() { "the last period" } else { "the run" },
+        if per.is_some() {
+            "the last period"
+        } else {
+            "the run"
+        },
         out.display(),
         size as f64 / 1e3,
         size as f64 / 1e3 / steps.max(1) as f64,

@@ -2,7 +2,8 @@
 
 use undulate::validate::Anchor;
 use undulate::validate::anchors::{
-    garrick, pitch_heave, pitch_heave_pressure, steady_plate, trailing_edge_pressure_error, wagner, wagner_history,
+    garrick, pitch_heave, pitch_heave_pressure, steady_plate, trailing_edge_pressure_error, wagner,
+    wagner_history,
 };
 
 fn check(anchors: &[Anchor]) {
@@ -68,11 +69,17 @@ fn convergence_in_panels() {
     let wagner_err = |n| wagner(n, None).iter().map(|a| a.error).fold(0.0, f64::max);
     let ns = [20, 40, 80, 160];
     let w: Vec<f64> = ns.iter().map(|&n| wagner_err(n)).collect();
-    println!("Wagner max error: N=10: {:.5}, N={ns:?}: {w:.5?}", wagner_err(10));
+    println!(
+        "Wagner max error: N=10: {:.5}, N={ns:?}: {w:.5?}",
+        wagner_err(10)
+    );
     let ns = [10, 20, 40, 80];
     let lift: Vec<f64> = ns.iter().map(|&n| pitch_heave(n)[0].error).collect();
     println!("pitch-heave C_L amplitude error: N={ns:?}: {lift:.5?}");
-    let te: Vec<f64> = ns.iter().map(|&n| trailing_edge_pressure_error(n)).collect();
+    let te: Vec<f64> = ns
+        .iter()
+        .map(|&n| trailing_edge_pressure_error(n))
+        .collect();
     println!("pitch-heave trailing-edge dp error (reported only): N={ns:?}: {te:.3?}");
     for e in [&w, &lift] {
         assert!(e.windows(2).all(|p| p[1] < p[0]), "not decreasing: {e:?}");

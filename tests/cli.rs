@@ -34,7 +34,10 @@ fn run_writes_a_recording_that_reads_back() {
     let o = short_wagner(&out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary = String::from_utf8_lossy(&o.stdout);
-    assert!(summary.contains("25 steps") && summary.contains("mean C_T"), "{summary}");
+    assert!(
+        summary.contains("25 steps") && summary.contains("mean C_T"),
+        "{summary}"
+    );
 
     // What the solver reports for the same case, in process.
     let case = Case::load("wagner", &["time.t_end=0.5".into()]).unwrap();
@@ -48,15 +51,27 @@ fn run_writes_a_recording_that_reads_back() {
         assert_eq!(t.first, 20_000_000); // dt = 0.02: log time is t in ns
     }
     let fields = |topic: &str| topics[topic].fields.join(",");
-    for f in ["s[]", "x[]", "z[]", "xc[]", "zc[]", "sc[]", "nx[]", "nz[]", "u[]", "w[]"] {
+    for f in [
+        "s[]", "x[]", "z[]", "xc[]", "zc[]", "sc[]", "nx[]", "nz[]", "u[]", "w[]",
+    ] {
         assert!(fields("/body").contains(f), "/body lacks {f}");
     }
     for f in ["x[]", "z[]", "gamma[]"] {
         assert!(fields("/wake").contains(f), "/wake lacks {f}");
     }
     for f in [
-        "sc[]", "dp[]", "gamma[]", "lift", "thrust", "suction", "moment", "cl", "ct",
-        "inertia_x", "inertia_z", "inertia_moment",
+        "sc[]",
+        "dp[]",
+        "gamma[]",
+        "lift",
+        "thrust",
+        "suction",
+        "moment",
+        "cl",
+        "ct",
+        "inertia_x",
+        "inertia_z",
+        "inertia_moment",
     ] {
         assert!(fields("/loads").contains(f), "/loads lacks {f}");
     }
@@ -75,7 +90,15 @@ fn run_writes_a_recording_that_reads_back() {
     let o = undulate(&["inspect", out.to_str().unwrap()]);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success() && text.contains("/loads") && text.contains("kind = \"impulsive\""));
-    let o = undulate(&["export", out.to_str().unwrap(), "--topic", "/loads", "--fields", "t,cl,ct", "--csv"]);
+    let o = undulate(&[
+        "export",
+        out.to_str().unwrap(),
+        "--topic",
+        "/loads",
+        "--fields",
+        "t,cl,ct",
+        "--csv",
+    ]);
     let csv = String::from_utf8_lossy(&o.stdout);
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines[0], "t,cl,ct");
@@ -98,7 +121,9 @@ fn python_mcap_reads_the_recording() {
             std::env::var_os("CI").is_none(),
             "CI must install Python's mcap package (.ci/run)"
         );
-        eprintln!("SKIPPED: Python package `mcap` not installed (pip install -r tests/python/requirements.txt)");
+        eprintln!(
+            "SKIPPED: Python package `mcap` not installed (pip install -r tests/python/requirements.txt)"
+        );
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -131,16 +156,24 @@ fn bad_input_is_one_line_exit_2_and_no_recording() {
     let bad_file = dir.path().join("bad.toml");
     std::fs::write(
         &bad_file,
-        undulate::case::builtin("wagner").unwrap().replace("N = 50", "N = 50\nfins = 3"),
+        undulate::case::builtin("wagner")
+            .unwrap()
+            .replace("N = 50", "N = 50\nfins = 3"),
     )
     .unwrap();
     let cases: [(&[&str], &str); 6] = [
         (&["wagner", "--set", "body.N=0"], "body.N = 0"),
         (&["wagner", "--set", "time.dt=0"], "time.dt = 0"),
         (&["wagner", "--set", "time.dt=-0.1"], "time.dt = -0.1"),
-        (&["wagner", "--set", "motion.alpha=nan"], "motion.alpha = NaN"),
+        (
+            &["wagner", "--set", "motion.alpha=nan"],
+            "motion.alpha = NaN",
+        ),
         (&[bad_file.to_str().unwrap()], "unknown field `fins`"),
-        (&["missing-case.toml"], "no built-in case or file named 'missing-case.toml'"),
+        (
+            &["missing-case.toml"],
+            "no built-in case or file named 'missing-case.toml'",
+        ),
     ];
     for (args, expect) in cases {
         let out = dir.path().join("never.mcap");

@@ -224,7 +224,13 @@ impl Case {
         match self.motion {
             Motion::Steady { speed, alpha } | Motion::Impulsive { speed, alpha } => {
                 positive("motion.U", speed)?;
-                in_range("motion.alpha", alpha, -PI / 2.0, PI / 2.0, "in (-pi/2, pi/2)")?;
+                in_range(
+                    "motion.alpha",
+                    alpha,
+                    -PI / 2.0,
+                    PI / 2.0,
+                    "in (-pi/2, pi/2)",
+                )?;
             }
             Motion::PitchHeave {
                 speed,
@@ -247,7 +253,13 @@ impl Case {
             } => {
                 positive("motion.U", speed)?;
                 finite("motion.h", h)?;
-                in_range("motion.alpha_0", alpha_0, -PI / 2.0, PI / 2.0, "in (-pi/2, pi/2)")?;
+                in_range(
+                    "motion.alpha_0",
+                    alpha_0,
+                    -PI / 2.0,
+                    PI / 2.0,
+                    "in (-pi/2, pi/2)",
+                )?;
                 positive("motion.omega", omega)?;
             }
         }
@@ -473,7 +485,11 @@ mod tests {
 
     #[test]
     fn overrides_and_errors_name_the_field() {
-        let c = Case::load("wagner", &["body.N=20".into(), "wake.core=\"scully\"".into()]).unwrap();
+        let c = Case::load(
+            "wagner",
+            &["body.N=20".into(), "wake.core=\"scully\"".into()],
+        )
+        .unwrap();
         assert_eq!(c.body.n, 20);
         assert_eq!(c.wake.core, CoreModel::Scully);
         let e = Case::load("wagner", &["body.N=0".into()]).unwrap_err();

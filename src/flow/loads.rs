@@ -40,7 +40,6 @@ pub fn pressure_jump(
         .collect()
 }
 
-
 /// Leading-edge suction force T_s = -pi rho C_s^2 tau_0 (eqs 2.74-2.75), with C_s taken a
 /// fraction `a` of the leading panel behind the nose.
 pub fn suction_force(
@@ -79,8 +78,8 @@ impl Forces {
             suction,
             moment: wedge(geom.nodes[0] - origin, suction),
         };
-        for j in 0..geom.n() {
-            let fj = dp[j] * geom.dl[j] * geom.normal[j];
+        for (j, &dp_j) in dp.iter().enumerate() {
+            let fj = dp_j * geom.dl[j] * geom.normal[j];
             f.force += fj;
             f.moment += wedge(geom.vortices[j] - origin, fj);
         }

@@ -183,7 +183,13 @@ mod tests {
     #[test]
     fn cosine_panels_follow_the_semicircle() {
         let p = Panels::new(4, Panelling::Cosine, 1.0);
-        let expect = [0.0, 0.5 * (1.0 - 0.5f64.sqrt()), 0.5, 0.5 * (1.0 + 0.5f64.sqrt()), 1.0];
+        let expect = [
+            0.0,
+            0.5 * (1.0 - 0.5f64.sqrt()),
+            0.5,
+            0.5 * (1.0 + 0.5f64.sqrt()),
+            1.0,
+        ];
         for (a, b) in p.s.iter().zip(expect) {
             assert!((a - b).abs() < 1e-15);
         }

@@ -88,8 +88,7 @@ impl Chopra {
         let theta = (r * sn).atan();
         let (num, den) = (r * w * cs, 1.0 + r * r * sn * sn);
         let theta_dot = num / den;
-        let theta_ddot =
-            (-r * w * w * sn * den - num * 2.0 * r * r * w * sn * cs) / (den * den);
+        let theta_ddot = (-r * w * w * sn * den - num * 2.0 * r * r * w * sn * cs) / (den * den);
         let a = self.alpha_0;
         (
             theta - a * sn,
@@ -133,8 +132,18 @@ mod tests {
                 let p = m.h(s, t);
                 let vel_fd = (m.h(s, t + e).pos - m.h(s, t - e).pos) / (2.0 * e);
                 let acc_fd = (m.h(s, t + e).vel - m.h(s, t - e).vel) / (2.0 * e);
-                assert!((p.vel - vel_fd).norm() < 1e-8, "vel {} vs {}", p.vel, vel_fd);
-                assert!((p.acc - acc_fd).norm() < 1e-7, "acc {} vs {}", p.acc, acc_fd);
+                assert!(
+                    (p.vel - vel_fd).norm() < 1e-8,
+                    "vel {} vs {}",
+                    p.vel,
+                    vel_fd
+                );
+                assert!(
+                    (p.acc - acc_fd).norm() < 1e-7,
+                    "acc {} vs {}",
+                    p.acc,
+                    acc_fd
+                );
             }
         }
     }

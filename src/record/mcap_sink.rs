@@ -34,9 +34,12 @@ impl McapSink {
             .profile("")
             .create(BufWriter::new(file))?;
         let mut channels = BTreeMap::new();
-        for (Topic {
-            topic, schema_name, ..
-        }, text) in schemas::all()
+        for (
+            Topic {
+                topic, schema_name, ..
+            },
+            text,
+        ) in schemas::all()
         {
             let schema = writer.add_schema(schema_name, "jsonschema", text.as_bytes())?;
             let id = writer.add_channel(schema, topic, "json", &BTreeMap::new())?;
@@ -71,7 +74,10 @@ impl McapSink {
             log_time: log_time(t),
             publish_time: log_time(t),
         };
-        let writer = self.writer.as_mut().context("MCAP writer already finished")?;
+        let writer = self
+            .writer
+            .as_mut()
+            .context("MCAP writer already finished")?;
         writer.write_to_known_channel(&header, &data)?;
         Ok(())
     }

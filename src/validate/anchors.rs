@@ -1,8 +1,6 @@
 //! Validation anchors (DESIGN.md): each runs a built-in case and compares it with theory.
 
-use super::theory::{
-    PitchHeaveTheory, WAGNER_EXACT, garrick_heave_ct, theodorsen,
-};
+use super::theory::{PitchHeaveTheory, WAGNER_EXACT, garrick_heave_ct, theodorsen};
 use crate::case::{Case, Motion};
 use crate::record::StepRecord;
 use crate::sim::run_collect;
@@ -235,7 +233,10 @@ pub fn pitch_heave_pressure(n: usize) -> Vec<Anchor> {
                 .fold(0.0, f64::max)
                 / peak;
             Anchor::new(
-                format!("pitch-heave N={n}: dp at t = {:.3}, max error / peak", r.t()),
+                format!(
+                    "pitch-heave N={n}: dp at t = {:.3}, max error / peak",
+                    r.t()
+                ),
                 0.0,
                 err,
                 err,
@@ -281,7 +282,10 @@ pub fn garrick(n: usize) -> Anchor {
     let recs = last_period(&case, &run(&case));
     let mean = recs.iter().map(|r| r.loads.ct).sum::<f64>() / recs.len() as f64;
     Anchor::relative(
-        format!("heave N={n}: mean C_T against Garrick (k = {k}, H/c = {})", heave / c),
+        format!(
+            "heave N={n}: mean C_T against Garrick (k = {k}, H/c = {})",
+            heave / c
+        ),
         garrick_heave_ct(k, heave / c),
         mean,
         0.03,
@@ -290,14 +294,18 @@ pub fn garrick(n: usize) -> Anchor {
 
 /// Theodorsen's function itself, against the tabulated C(k) (a check of the reference).
 pub fn theodorsen_table() -> Vec<Anchor> {
-    [(0.1, 0.8319, -0.1723), (0.5, 0.5979, -0.1507), (1.0, 0.5394, -0.1003)]
-        .into_iter()
-        .map(|(k, re, im)| {
-            let c = theodorsen(k);
-            let err = (c - Complex::new(re, im)).norm();
-            Anchor::new(format!("Theodorsen |C({k}) - table|"), re, c.re, err, 1e-4)
-        })
-        .collect()
+    [
+        (0.1, 0.8319, -0.1723),
+        (0.5, 0.5979, -0.1507),
+        (1.0, 0.5394, -0.1003),
+    ]
+    .into_iter()
+    .map(|(k, re, im)| {
+        let c = theodorsen(k);
+        let err = (c - Complex::new(re, im)).norm();
+        Anchor::new(format!("Theodorsen |C({k}) - table|"), re, c.re, err, 1e-4)
+    })
+    .collect()
 }
 
 /// Every anchor, as `undulate validate` prints them.

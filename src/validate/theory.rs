@@ -6,7 +6,8 @@ use std::f64::consts::PI;
 
 /// The exact Wagner function Phi(s) at s = 2Ut/c half-chords (Wagner 1925, von Karman and
 /// Sears 1938; DESIGN.md values).
-pub const WAGNER_EXACT: [(f64, f64); 4] = [(1.0, 0.6006), (2.0, 0.6693), (5.0, 0.7882), (10.0, 0.8750)];
+pub const WAGNER_EXACT: [(f64, f64); 4] =
+    [(1.0, 0.6006), (2.0, 0.6693), (5.0, 0.7882), (10.0, 0.8750)];
 
 /// Theodorsen's function C(k) = H1(k) / (H1(k) + i H0(k)), Hankel functions of the second
 /// kind, H_n = J_n - i Y_n; k = omega b / U with b the half chord.
@@ -89,7 +90,10 @@ mod tests {
             (1.0, 0.5394, -0.1003),
         ] {
             let c = theodorsen(k);
-            assert!((c.re - re).abs() < 1e-4 && (c.im - im).abs() < 1e-4, "{k}: {c}");
+            assert!(
+                (c.re - re).abs() < 1e-4 && (c.im - im).abs() < 1e-4,
+                "{k}: {c}"
+            );
         }
     }
 
@@ -111,7 +115,11 @@ mod tests {
         let lift = PI * b * b * (h2 + u * al1 - b * a * al2)
             + 2.0 * PI * u * b * theodorsen(k) * (h1 + u * al + b * (0.5 - a) * al1);
         let cl = lift / (0.5 * u * u * l);
-        assert!((cl - th.cl_amplitude()).norm() < 1e-12, "{cl} vs {}", th.cl_amplitude());
+        assert!(
+            (cl - th.cl_amplitude()).norm() < 1e-12,
+            "{cl} vs {}",
+            th.cl_amplitude()
+        );
         // The pressure jump integrates to the lift.
         // The pressure jump integrates to the lift (s = l(1 - cos phi)/2 removes the
         // leading-edge singularity).
@@ -124,6 +132,9 @@ mod tests {
             })
             .sum();
         let cl_t = th.cl(t);
-        assert!((integral / (0.5 * u * u * l) - cl_t).abs() < 1e-6, "{integral} {cl_t}");
+        assert!(
+            (integral / (0.5 * u * u * l) - cl_t).abs() < 1e-6,
+            "{integral} {cl_t}"
+        );
     }
 }
