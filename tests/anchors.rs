@@ -2,8 +2,7 @@
 
 use undulate::validate::Anchor;
 use undulate::validate::anchors::{
-    garrick, pitch_heave, pitch_heave_pressure, steady_plate, trailing_edge_pressure_error, wagner,
-    wagner_history,
+    garrick, pitch_heave, pitch_heave_pressure, steady_plate, wagner, wagner_history,
 };
 
 fn check(anchors: &[Anchor]) {
@@ -48,20 +47,16 @@ fn pitch_heave_lift() {
     check(&pitch_heave(40));
 }
 
-/// Not met yet: 3.5-9.1% of the peak at N = 40 (4.2-6.1% at N = 80), limited by the local
-/// sheet strength Gamma_j / (Delta l)_j of eq 2.36 near the leading edge on cosine panels.
+/// Fig. 2.13 at N = 160, T/dt = 640: the error is first order in the panel size near the
+/// leading edge (eq 2.36's Gamma_j / (Delta l)_j) and needs U dt small against the chord near
+/// the trailing edge; the default N = 40, T/dt = 160 is 9% (see the convergence test).
 #[test]
-#[ignore = "pressure anchor not met yet (9% of peak at N = 40); see the note on issue 2"]
 fn pitch_heave_pressure_distribution() {
-    check(&pitch_heave_pressure(40));
+    check(&pitch_heave_pressure(160, 640));
 }
 
-#[test]
-fn heaving_plate_mean_thrust() {
-    check(&[garrick(80)]);
-}
-
-/// Errors fall as N grows. Pitch-heave lift: N = 10, 20, 40, 80. Wagner (dt = l/NU, so dt
+/// Errors fall as N grows. Pitch-heave lift: N = 10, 20, 40, 80; pitch-heave pressure: N =
+/// 40, 80, 160 with T/dt = 4N. Wagner (dt = l/NU, so dt
 /// shrinks with N): N = 20 to 160; N = 10 is printed too, its error is smaller than N = 20's
 /// by a cancellation of errors, not by resolution.
 #[test]
@@ -76,12 +71,18 @@ fn convergence_in_panels() {
     let ns = [10, 20, 40, 80];
     let lift: Vec<f64> = ns.iter().map(|&n| pitch_heave(n)[0].error).collect();
     println!("pitch-heave C_L amplitude error: N={ns:?}: {lift:.5?}");
-    let te: Vec<f64> = ns
+    let dp = |n, spp| {
+        pitch_heave_pressure(n, spp)
+            .iter()
+            .map(|a| a.error)
+            .fold(0.0, f64::max)
+    };
+    let dp_err: Vec<f64> = [(40, 160), (80, 320), (160, 640)]
         .iter()
-        .map(|&n| trailing_edge_pressure_error(n))
+        .map(|&(n, spp)| dp(n, spp))
         .collect();
-    println!("pitch-heave trailing-edge dp error (reported only): N={ns:?}: {te:.3?}");
-    for e in [&w, &lift] {
+    println!("pitch-heave dp error, (N, T/dt) = (40, 160), (80, 320), (160, 640): {dp_err:.4?}");
+    for e in [&w, &lift, &dp_err] {
         assert!(e.windows(2).all(|p| p[1] < p[0]), "not decreasing: {e:?}");
     }
 }

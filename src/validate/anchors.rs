@@ -210,9 +210,15 @@ pub fn pitch_heave(n: usize) -> Vec<Anchor> {
 
 /// Pitching and heaving plate: the pressure jump at four instants of the first half of the
 /// last period against Johnson's distribution on 0.1 l < s < 0.95 l, as the largest error on
-/// the instant's peak |dp| (Fig. 2.13).
-pub fn pitch_heave_pressure(n: usize) -> Vec<Anchor> {
-    let case = load("pitch-heave", &[format!("body.N={n}")]);
+/// the instant's peak |dp| (Fig. 2.13), with N panels and `steps_per_period` steps.
+pub fn pitch_heave_pressure(n: usize, steps_per_period: usize) -> Vec<Anchor> {
+    let case = load(
+        "pitch-heave",
+        &[
+            format!("body.N={n}"),
+            format!("time.steps_per_period={steps_per_period}"),
+        ],
+    );
     let th = pitch_heave_theory(&case);
     let recs = last_period(&case, &run(&case));
     let per = recs.len();
@@ -234,7 +240,7 @@ pub fn pitch_heave_pressure(n: usize) -> Vec<Anchor> {
                 / peak;
             Anchor::new(
                 format!(
-                    "pitch-heave N={n}: dp at t = {:.3}, max error / peak",
+                    "pitch-heave N={n}, T/dt={steps_per_period}: dp at t = {:.3}, max error / peak",
                     r.t()
                 ),
                 0.0,
@@ -244,25 +250,6 @@ pub fn pitch_heave_pressure(n: usize) -> Vec<Anchor> {
             )
         })
         .collect()
-}
-
-/// Largest error of the pressure jump on the trailing 5% of the pitch-heave plate over the
-/// first half of the last period, on the peak |dp| (reported, not an anchor).
-pub fn trailing_edge_pressure_error(n: usize) -> f64 {
-    let case = load("pitch-heave", &[format!("body.N={n}")]);
-    let th = pitch_heave_theory(&case);
-    let recs = last_period(&case, &run(&case));
-    recs[..recs.len() / 2]
-        .iter()
-        .map(|r| {
-            let (sc, dp) = (&r.loads.sc, &r.loads.dp);
-            let peak = sc.iter().fold(0.0f64, |m, &s| m.max(th.dp(s, r.t()).abs()));
-            (0..sc.len())
-                .filter(|&j| sc[j] >= 0.95 * case.body.l)
-                .map(|j| (dp[j] - th.dp(sc[j], r.t())).abs() / peak)
-                .fold(0.0, f64::max)
-        })
-        .fold(0.0, f64::max)
 }
 
 /// Heaving plate: mean thrust coefficient over the last period against Garrick.
@@ -314,7 +301,7 @@ pub fn all_anchors() -> Vec<Anchor> {
     out.extend(steady_plate(40));
     out.extend(wagner(50, None));
     out.extend(pitch_heave(40));
-    out.extend(pitch_heave_pressure(40));
+    out.extend(pitch_heave_pressure(160, 640));
     out.push(garrick(80));
     out
 }
