@@ -55,6 +55,11 @@ fn pitch_heave_pressure_distribution() {
     check(&pitch_heave_pressure(160, 640));
 }
 
+#[test]
+fn heaving_plate_mean_thrust() {
+    check(&[garrick(80)]);
+}
+
 /// Errors fall as N grows. Pitch-heave lift: N = 10, 20, 40, 80; pitch-heave pressure: N =
 /// 40, 80, 160 with T/dt = 4N. Wagner (dt = l/NU, so dt
 /// shrinks with N): N = 20 to 160; N = 10 is printed too, its error is smaller than N = 20's
