@@ -38,6 +38,17 @@ enum Command {
         /// Override a case parameter, e.g. --set body.N=80 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Do not write the MCAP recording.
+        #[arg(long)]
+        no_mcap: bool,
+        #[command(flatten)]
+        rerun: RerunArgs,
+    },
+    /// Turn an MCAP recording into a Rerun stream (viewer or .rrd), as if it ran live.
+    Replay {
+        file: PathBuf,
+        #[command(flatten)]
+        rerun: RerunArgs,
     },
     /// Summarise a recording: topics, message counts, time range, case, fields.
     Inspect { file: PathBuf },
@@ -60,6 +71,61 @@ enum Command {
     },
     /// Run the validation anchors and print reference, computed and error.
     Validate,
+}
+
+/// Where to send a Rerun stream (any combination).
+#[derive(clap::Args, Default)]
+struct RerunArgs {
+    /// Stream to a Rerun viewer, spawning one if none is running.
+    #[arg(long)]
+    rerun: bool,
+    /// Stream to the Rerun viewer or server at this gRPC URL.
+    #[arg(long, value_name = "URL")]
+    rerun_connect: Option<String>,
+    /// Save the Rerun stream to a .rrd file.
+    #[arg(long, value_name = "PATH")]
+    rrd: Option<PathBuf>,
+}
+
+impl RerunArgs {
+    /// The Rerun sinks asked for. A viewer that cannot be reached is a warning: the run goes
+    /// on without it. A .rrd that cannot be created is an error.
+    fn sinks(&self, case_name: &str) -> anyhow::Result<Vec<Box<dyn Sink>>> {
+        #[cfg(feature = "rerun")]
+        {
+            use undulate::record::rerun_sink::{RerunSink, Target};
+            let mut out: Vec<Box<dyn Sink>> = Vec::new();
+            let live = self
+                .rerun
+                .then_some(Target::Spawn)
+                .into_iter()
+                .chain(self.rerun_connect.clone().map(Target::Connect));
+            for target in live {
+                match RerunSink::new(&target, case_name) {
+                    Ok(s) => out.push(Box::new(s)),
+                    Err(e) => eprintln!("warning: {e:#}; running without the viewer"),
+                }
+            }
+            if let Some(path) = &self.rrd {
+                out.push(Box::new(RerunSink::new(
+                    &Target::Save(path.clone()),
+                    case_name,
+                )?));
+            }
+            Ok(out)
+        }
+        #[cfg(not(feature = "rerun"))]
+        {
+            let _ = case_name;
+            if self.rerun || self.rerun_connect.is_some() || self.rrd.is_some() {
+                return Err(UsageError(
+                    "this build has no Rerun support (built without the `rerun` feature)".into(),
+                )
+                .into());
+            }
+            Ok(Vec::new())
+        }
+    }
 }
 
 /// Failures the user can fix (bad case, bad arguments): exit code 2.
@@ -97,7 +163,28 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Run { case, out, set } => run(&case, out, &set),
+        Command::Run {
+            case,
+            out,
+            set,
+            no_mcap,
+            rerun,
+        } => run(&case, out, &set, no_mcap, &rerun),
+        Command::Replay { file, rerun } => {
+            let rec = open_recording(&file)?;
+            if !(rerun.rerun || rerun.rerun_connect.is_some() || rerun.rrd.is_some()) {
+                return Err(
+                    UsageError("replay: give --rerun, --rerun-connect or --rrd".into()).into(),
+                );
+            }
+            let name = file
+                .file_stem()
+                .map_or("replay".into(), |s| s.to_string_lossy());
+            let mut sinks = rerun.sinks(&name)?;
+            let steps = undulate::record::replay::replay(&rec, &mut sinks)?;
+            println!("replayed {steps} steps from {}", file.display());
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Inspect { file } => inspect(&open_recording(&file)?),
         Command::Export {
             file,
@@ -107,9 +194,11 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
         } => {
             let rec = open_recording(&file)?;
             let stdout = std::io::stdout();
-            export_csv(&rec, &topic, &fields, &mut stdout.lock())
-                .map_err(|e| UsageError(format!("{e:#}")))?;
-            Ok(ExitCode::SUCCESS)
+            match export_csv(&rec, &topic, &fields, &mut stdout.lock()) {
+                Err(e) if is_broken_pipe(&e) => Ok(ExitCode::SUCCESS),
+                Err(e) => Err(UsageError(format!("{e:#}")).into()),
+                Ok(_) => Ok(ExitCode::SUCCESS),
+            }
         }
         Command::Schemas { out } => {
             for path in schemas::write_all(&out)? {
@@ -128,12 +217,22 @@ fn open_recording(file: &Path) -> anyhow::Result<Recording> {
     Recording::open(file).map_err(|e| UsageError(format!("{e:#}")).into())
 }
 
-fn run(case_arg: &str, out: Option<PathBuf>, set: &[String]) -> anyhow::Result<ExitCode> {
+fn run(
+    case_arg: &str,
+    out: Option<PathBuf>,
+    set: &[String],
+    no_mcap: bool,
+    rerun: &RerunArgs,
+) -> anyhow::Result<ExitCode> {
     let case = Case::load(case_arg, set).map_err(UsageError::from)?;
     let mut sim = Simulation::new(&case).map_err(UsageError::from)?;
     let out =
         out.unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.mcap", case.name)));
-    let mut sinks: Vec<Box<dyn Sink>> = vec![Box::new(McapSink::create(&out, &case.to_toml())?)];
+    let mut sinks: Vec<Box<dyn Sink>> = Vec::new();
+    if !no_mcap {
+        sinks.push(Box::new(McapSink::create(&out, &case.to_toml())?));
+    }
+    sinks.extend(rerun.sinks(&case.name)?);
 
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
@@ -158,7 +257,13 @@ fn run(case_arg: &str, out: Option<PathBuf>, set: &[String]) -> anyhow::Result<E
     );
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    let outcome = outcome.with_context(|| format!("recording so far kept in {}", out.display()))?;
+    let outcome = outcome.with_context(|| {
+        if no_mcap {
+            "the run stopped".to_string()
+        } else {
+            format!("recording so far kept in {}", out.display())
+        }
+    })?;
 
     let per = case
         .midline()
@@ -169,22 +274,25 @@ fn run(case_arg: &str, out: Option<PathBuf>, set: &[String]) -> anyhow::Result<E
     let mean = |f: fn(&(f64, f64, f64)) -> f64| {
         window.iter().map(f).sum::<f64>() / window.len().max(1) as f64
     };
-    let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
     let steps = history.len();
+    let written = if no_mcap {
+        "no MCAP written".to_string()
+    } else {
+        let kb = std::fs::metadata(&out).map_or(0, |m| m.len()) as f64 / 1e3;
+        let per_step = kb / steps.max(1) as f64;
+        format!("{} ({kb:.1} kB, {per_step:.2} kB/step)", out.display())
+    };
+    let over = if per.is_some() {
+        "the last period"
+    } else {
+        "the run"
+    };
     println!(
-        "{}: {steps} steps in {wall:.2} s ({:.2} ms/step); mean C_T = {:.6}, mean C_L = {:.6} over {}; {} ({:.1} kB, {:.2} kB/step)",
+        "{}: {steps} steps in {wall:.2} s ({:.2} ms/step); mean C_T = {:.6}, mean C_L = {:.6} over {over}; {written}",
         case.name,
         1e3 * wall / steps.max(1) as f64,
         mean(|h| h.2),
         mean(|h| h.1),
-        if per.is_some() {
-            "the last period"
-        } else {
-            "the run"
-        },
-        out.display(),
-        size as f64 / 1e3,
-        size as f64 / 1e3 / steps.max(1) as f64,
     );
     Ok(match outcome {
         RunOutcome::Completed { .. } => ExitCode::SUCCESS,
@@ -195,34 +303,52 @@ fn run(case_arg: &str, out: Option<PathBuf>, set: &[String]) -> anyhow::Result<E
     })
 }
 
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.downcast_ref::<std::io::Error>()
+        .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+}
+
+/// Writes to standard output; a closed pipe (`| head`) ends the output quietly.
+fn print_out(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => Ok(other?),
+    }
+}
+
 fn inspect(rec: &Recording) -> anyhow::Result<ExitCode> {
+    use std::fmt::Write;
+    let mut out = String::new();
     let topics = rec.topics()?;
-    println!("topics:");
+    writeln!(out, "topics:")?;
     for (name, t) in &topics {
-        println!(
+        writeln!(
+            out,
             "  {name:<8} {:>7} messages, t = {:.6} .. {:.6}",
             t.count,
             t.first as f64 * 1e-9,
             t.last as f64 * 1e-9
-        );
+        )?;
     }
     for (name, meta) in rec.metadata()? {
-        println!("metadata {name}:");
+        writeln!(out, "metadata {name}:")?;
         for (k, v) in meta {
             if v.contains('\n') {
-                println!("  {k}:");
+                writeln!(out, "  {k}:")?;
                 for line in v.lines() {
-                    println!("    {line}");
+                    writeln!(out, "    {line}")?;
                 }
             } else {
-                println!("  {k}: {v}");
+                writeln!(out, "  {k}: {v}")?;
             }
         }
     }
-    println!("fields:");
+    writeln!(out, "fields:")?;
     for (name, t) in &topics {
-        println!("  {name}: {}", t.fields.join(", "));
+        writeln!(out, "  {name}: {}", t.fields.join(", "))?;
     }
+    print_out(&out)?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -75,12 +75,14 @@ fn run_writes_a_recording_that_reads_back() {
     ] {
         assert!(fields("/loads").contains(f), "/loads lacks {f}");
     }
-    let cl: Vec<f64> = rec
-        .messages()
-        .map(|m| m.unwrap())
-        .filter(|m| m.topic == "/loads")
-        .map(|m| m.json["cl"].as_f64().unwrap())
-        .collect();
+    let mut cl: Vec<f64> = Vec::new();
+    rec.for_each_message(|topic, _, json| {
+        if topic == "/loads" {
+            cl.push(json["cl"].as_f64().unwrap());
+        }
+        Ok(())
+    })
+    .unwrap();
     let expect: Vec<f64> = solved.iter().map(|r| r.loads.cl).collect();
     assert_eq!(cl, expect);
     let meta = rec.metadata().unwrap();

@@ -1,9 +1,12 @@
 //! Step records and their sinks: the typed messages of the recording contract (DESIGN.md),
-//! the MCAP writer, and reading recordings back.
+//! the MCAP writer, the Rerun sink, reading recordings back and replaying them.
 
 pub mod mcap_sink;
 pub mod messages;
 pub mod reader;
+pub mod replay;
+#[cfg(feature = "rerun")]
+pub mod rerun_sink;
 pub mod schemas;
 
 pub use messages::{Body, Loads, StepRecord, Wake};

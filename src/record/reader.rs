@@ -1,73 +1,122 @@
-//! Reading recordings back: messages as JSON, the case metadata, per-topic summaries.
+//! Reading recordings back, streaming: records are read from the file a piece at a time, so
+//! memory stays bounded by one chunk whatever the recording's length.
 
 use anyhow::Context;
+use mcap::records::Record;
+use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader};
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::io::Read;
+use std::path::{Path, PathBuf};
 
-/// An MCAP recording held in memory.
+/// An MCAP recording on disk.
 pub struct Recording {
-    bytes: Vec<u8>,
+    path: PathBuf,
 }
 
-/// One message: topic, log time (ns) and its JSON body.
-pub struct Message {
-    pub topic: String,
-    pub log_time: u64,
-    pub json: serde_json::Value,
+/// What the reader hands out, in file order.
+pub enum Item<'a> {
+    /// A metadata record: its name and key-value pairs.
+    Metadata(&'a str, &'a BTreeMap<String, String>),
+    /// A message: its topic, log time (ns) and payload.
+    Message {
+        topic: &'a str,
+        log_time: u64,
+        data: &'a [u8],
+    },
 }
 
 impl Recording {
     pub fn open(path: &Path) -> anyhow::Result<Self> {
-        let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-        if !bytes.starts_with(mcap::MAGIC) {
+        let mut magic = [0u8; 8];
+        std::fs::File::open(path)
+            .and_then(|mut f| f.read_exact(&mut magic))
+            .with_context(|| format!("reading {}", path.display()))?;
+        if magic != mcap::MAGIC {
             anyhow::bail!("{} is not an MCAP file", path.display());
         }
-        Ok(Recording { bytes })
+        Ok(Recording {
+            path: path.to_path_buf(),
+        })
     }
 
-    /// Every message in log-time order as written.
-    pub fn messages(&self) -> impl Iterator<Item = anyhow::Result<Message>> + '_ {
-        mcap::MessageStream::new(&self.bytes)
-            .into_iter()
-            .flatten()
-            .map(|m| {
-                let m = m?;
-                Ok(Message {
-                    topic: m.channel.topic.clone(),
-                    log_time: m.log_time,
-                    json: serde_json::from_slice(&m.data)?,
-                })
-            })
+    /// Calls `f` for every metadata record and message, in file order.
+    pub fn for_each(&self, mut f: impl FnMut(Item) -> anyhow::Result<()>) -> anyhow::Result<()> {
+        let mut file = std::fs::File::open(&self.path)?;
+        let mut reader = LinearReader::new();
+        let mut topics: BTreeMap<u16, String> = BTreeMap::new();
+        while let Some(event) = reader.next_event() {
+            match event? {
+                LinearReadEvent::ReadRequest(need) => {
+                    let read = file.read(reader.insert(need))?;
+                    reader.notify_read(read);
+                }
+                LinearReadEvent::Record { opcode, data } => match mcap::parse_record(opcode, data)?
+                {
+                    Record::Channel(c) => {
+                        topics.insert(c.id, c.topic);
+                    }
+                    Record::Metadata(m) => f(Item::Metadata(&m.name, &m.metadata))?,
+                    Record::Message { header, data } => {
+                        let topic = topics
+                            .get(&header.channel_id)
+                            .context("message on an undeclared channel")?;
+                        f(Item::Message {
+                            topic,
+                            log_time: header.log_time,
+                            data: &data,
+                        })?;
+                    }
+                    _ => {}
+                },
+            }
+        }
+        Ok(())
+    }
+
+    /// Calls `f` with the topic, log time and JSON body of every message.
+    pub fn for_each_message(
+        &self,
+        mut f: impl FnMut(&str, u64, serde_json::Value) -> anyhow::Result<()>,
+    ) -> anyhow::Result<()> {
+        self.for_each(|item| match item {
+            Item::Message {
+                topic,
+                log_time,
+                data,
+            } => f(topic, log_time, serde_json::from_slice(data)?),
+            Item::Metadata(..) => Ok(()),
+        })
     }
 
     /// Metadata records by name.
     pub fn metadata(&self) -> anyhow::Result<BTreeMap<String, BTreeMap<String, String>>> {
-        let summary = mcap::Summary::read(&self.bytes)?.context("recording has no summary")?;
-        summary
-            .metadata_indexes
-            .iter()
-            .map(|idx| {
-                let m = mcap::read::metadata(&self.bytes, idx)?;
-                Ok((m.name, m.metadata))
-            })
-            .collect()
+        let mut out = BTreeMap::new();
+        self.for_each(|item| {
+            if let Item::Metadata(name, map) = item {
+                out.insert(name.to_string(), map.clone());
+            }
+            Ok(())
+        })?;
+        Ok(out)
     }
 
     /// Per topic: message count, first and last log time, field names of its messages.
     pub fn topics(&self) -> anyhow::Result<BTreeMap<String, TopicSummary>> {
         let mut out: BTreeMap<String, TopicSummary> = BTreeMap::new();
-        for m in self.messages() {
-            let m = m?;
-            let entry = out.entry(m.topic).or_insert_with(|| TopicSummary {
-                count: 0,
-                first: m.log_time,
-                last: m.log_time,
-                fields: fields(&m.json),
-            });
+        self.for_each_message(|topic, log_time, json| {
+            let entry = out
+                .entry(topic.to_string())
+                .or_insert_with(|| TopicSummary {
+                    count: 0,
+                    first: log_time,
+                    last: log_time,
+                    fields: fields(&json),
+                });
             entry.count += 1;
-            entry.first = entry.first.min(m.log_time);
-            entry.last = entry.last.max(m.log_time);
-        }
+            entry.first = entry.first.min(log_time);
+            entry.last = entry.last.max(log_time);
+            Ok(())
+        })?;
         Ok(out)
     }
 }
@@ -107,12 +156,11 @@ pub fn export_csv(
 ) -> anyhow::Result<u64> {
     let mut columns: Vec<String> = fields.to_vec();
     let mut rows = 0;
-    for m in rec.messages() {
-        let m = m?;
-        if m.topic != topic {
-            continue;
+    rec.for_each_message(|t, _, json| {
+        if t != topic {
+            return Ok(());
         }
-        let obj = m.json.as_object().context("message is not a JSON object")?;
+        let obj = json.as_object().context("message is not a JSON object")?;
         if rows == 0 {
             if columns.is_empty() {
                 columns = obj
@@ -120,12 +168,14 @@ pub fn export_csv(
                     .filter(|(_, v)| v.is_number())
                     .map(|(k, _)| k.clone())
                     .collect();
+                // step and t first, the rest by name.
+                columns.sort_by_key(|c| (c != "step", c != "t", c.clone()));
             }
             for c in &columns {
                 match obj.get(c) {
                     None => anyhow::bail!(
                         "topic {topic} has no field '{c}' (fields: {})",
-                        fields_of(obj)
+                        obj.keys().cloned().collect::<Vec<_>>().join(", ")
                     ),
                     Some(v) if !v.is_number() => anyhow::bail!(
                         "field '{c}' of {topic} is an array; export writes scalar fields"
@@ -138,13 +188,10 @@ pub fn export_csv(
         let row: Vec<String> = columns.iter().map(|c| obj[c].to_string()).collect();
         writeln!(out, "{}", row.join(","))?;
         rows += 1;
-    }
+        Ok(())
+    })?;
     if rows == 0 {
         anyhow::bail!("no messages on topic {topic}");
     }
     Ok(rows)
-}
-
-fn fields_of(obj: &serde_json::Map<String, serde_json::Value>) -> String {
-    obj.keys().cloned().collect::<Vec<_>>().join(", ")
 }

@@ -1,0 +1,183 @@
+//! The Rerun sink: the same step records as the MCAP sink, as a Rerun stream to a viewer it
+//! spawns, to a gRPC address, or to a .rrd file, with a blueprint that lays the views out.
+//!
+//! Rerun's 2D views draw y downwards; the flow and pressure views log y = -Z and y = -dp so
+//! that Z and dp point up on screen. Time series are logged as they are.
+
+use super::{Sink, StepRecord};
+use anyhow::Context;
+use rerun::blueprint::{
+    Blueprint, BlueprintActivation, Horizontal, Spatial2DView, TimeSeriesView, Vertical,
+};
+use std::net::{TcpStream, ToSocketAddrs};
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// Where a Rerun stream goes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Target {
+    /// Spawn a viewer (or use the one already listening on the default port).
+    Spawn,
+    /// Stream to a viewer or server at this gRPC URL, e.g. rerun+http://127.0.0.1:9876/proxy.
+    Connect(String),
+    /// Write a .rrd file.
+    Save(PathBuf),
+}
+
+/// Entity paths, as the blueprint and the tests know them.
+pub mod entity {
+    pub const BODY: &str = "flow/body";
+    pub const COLLOCATION: &str = "flow/collocation";
+    pub const NORMALS: &str = "flow/normals";
+    pub const WAKE: &str = "flow/wake";
+    pub const PRESSURE_JUMP: &str = "distributions/dp";
+    pub const CL: &str = "coefficients/cl";
+    pub const CT: &str = "coefficients/ct";
+}
+
+/// Streams step records to Rerun. A failing viewer never stops the run: the first error is
+/// reported once on stderr and later steps are dropped for this sink only.
+pub struct RerunSink {
+    rec: rerun::RecordingStream,
+    broken: bool,
+}
+
+/// Host and port of a gRPC URL such as rerun+http://127.0.0.1:9876/proxy.
+fn socket_of(url: &str) -> Option<String> {
+    let rest = url.split_once("://").map_or(url, |(_, r)| r);
+    Some(rest.split('/').next()?.to_string())
+}
+
+impl RerunSink {
+    /// Opens the stream. Connecting checks first that something listens at the address, so an
+    /// unreachable viewer is an error here (the caller warns and runs on without it).
+    pub fn new(target: &Target, case_name: &str) -> anyhow::Result<Self> {
+        let builder = rerun::RecordingStreamBuilder::new("undulate").recording_name(case_name);
+        let rec = match target {
+            Target::Spawn => builder
+                .spawn()
+                .context("spawning a Rerun viewer (pip install rerun-sdk==0.36.3)")?,
+            Target::Connect(url) => {
+                let reachable = socket_of(url)
+                    .and_then(|s| s.to_socket_addrs().ok())
+                    .and_then(|mut a| a.next())
+                    .is_some_and(|a| {
+                        TcpStream::connect_timeout(&a, Duration::from_secs(1)).is_ok()
+                    });
+                if !reachable {
+                    anyhow::bail!("no Rerun viewer is listening at {url}");
+                }
+                builder.connect_grpc_opts(url.clone())?
+            }
+            Target::Save(path) => builder
+                .save(path)
+                .with_context(|| format!("creating {}", path.display()))?,
+        };
+        layout().send(
+            &rec,
+            BlueprintActivation {
+                make_active: true,
+                make_default: true,
+            },
+        )?;
+        Ok(RerunSink { rec, broken: false })
+    }
+
+    fn log_step(&self, r: &StepRecord) -> anyhow::Result<()> {
+        use entity::*;
+        let rec = &self.rec;
+        rec.set_time_sequence("step", r.step() as i64);
+        rec.set_duration_secs("sim_time", r.t());
+        let up = |x: &[f64], z: &[f64]| -> Vec<[f32; 2]> {
+            x.iter()
+                .zip(z)
+                .map(|(&x, &z)| [x as f32, -z as f32])
+                .collect()
+        };
+        let b = &r.body;
+        rec.log(BODY, &rerun::LineStrips2D::new([up(&b.x, &b.z)]))?;
+        rec.log(
+            COLLOCATION,
+            &rerun::Points2D::new(up(&b.xc, &b.zc)).with_radii([0.004]),
+        )?;
+        let l = b.s.last().copied().unwrap_or(1.0);
+        let normals: Vec<[f32; 2]> =
+            b.nx.iter()
+                .zip(&b.nz)
+                .map(|(&nx, &nz)| [(0.05 * l * nx) as f32, (-0.05 * l * nz) as f32])
+                .collect();
+        rec.log(
+            NORMALS,
+            &rerun::Arrows2D::from_vectors(normals).with_origins(up(&b.xc, &b.zc)),
+        )?;
+        let w = &r.wake;
+        let peak = w
+            .gamma
+            .iter()
+            .fold(f64::MIN_POSITIVE, |m, g| m.max(g.abs()));
+        let colours = w.gamma.iter().map(|&g| {
+            if g >= 0.0 {
+                rerun::Color::from_rgb(220, 60, 40)
+            } else {
+                rerun::Color::from_rgb(40, 90, 220)
+            }
+        });
+        let radii = w
+            .gamma
+            .iter()
+            .map(|g| (0.002 + 0.01 * (g.abs() / peak).sqrt()) as f32);
+        rec.log(
+            WAKE,
+            &rerun::Points2D::new(up(&w.x, &w.z))
+                .with_colors(colours)
+                .with_radii(radii),
+        )?;
+        let ld = &r.loads;
+        rec.log(
+            PRESSURE_JUMP,
+            &rerun::LineStrips2D::new([up(&ld.sc, &ld.dp)]),
+        )?;
+        rec.log(CL, &rerun::Scalars::new([ld.cl]))?;
+        rec.log(CT, &rerun::Scalars::new([ld.ct]))?;
+        Ok(())
+    }
+}
+
+/// Flow field on the left; the pressure jump along the body above the force coefficients on
+/// the right.
+fn layout() -> Blueprint {
+    Blueprint::new(Horizontal::new([
+        Spatial2DView::new("flow: body and wake (Z up)")
+            .with_origin("/flow")
+            .into(),
+        Vertical::new([
+            Spatial2DView::new("pressure jump dp(s) (up)")
+                .with_origin("/distributions")
+                .into(),
+            TimeSeriesView::new("force coefficients")
+                .with_origin("/coefficients")
+                .into(),
+        ])
+        .into(),
+    ]))
+}
+
+impl Sink for RerunSink {
+    fn record(&mut self, step: &StepRecord) -> anyhow::Result<()> {
+        if self.broken {
+            return Ok(());
+        }
+        if let Err(e) = self.log_step(step) {
+            eprintln!("warning: Rerun stream failed ({e:#}); the run goes on without it");
+            self.broken = true;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> anyhow::Result<()> {
+        if let Err(e) = self.rec.flush_with_timeout(Duration::from_secs(10)) {
+            eprintln!("warning: Rerun stream not fully flushed: {e}");
+        }
+        Ok(())
+    }
+}

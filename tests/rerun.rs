@@ -1,0 +1,247 @@
+//! The Rerun sink end to end: .rrd files, streaming to a headless viewer, replay of MCAP, and
+//! an unreachable viewer. Reads .rrd files back with Python's rerun-sdk (installed by .ci/run).
+#![cfg(feature = "rerun")]
+
+use std::net::TcpListener;
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+use undulate::record::reader::Recording;
+
+fn undulate(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_undulate"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+/// True when the tool is there; outside CI a missing tool skips the test with a message.
+fn have(program: &str, check: &[&str], what: &str) -> bool {
+    let ok = Command::new(program)
+        .args(check)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install {what} (.ci/run)"
+        );
+        eprintln!(
+            "SKIPPED: {what} is not installed (pip install -r tests/python/requirements.txt)"
+        );
+    }
+    ok
+}
+
+fn have_rerun_sdk() -> bool {
+    have(
+        "python3",
+        &["-c", "import rerun"],
+        "Python rerun-sdk==0.36.3",
+    )
+}
+
+fn rrd_report(path: &Path) -> serde_json::Value {
+    let o = Command::new("python3")
+        .args(["tests/python/read_rrd.py", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+const SHORT: [&str; 4] = ["run", "wagner", "--set", "time.t_end=0.5"];
+const STEPS: u64 = 25;
+
+fn mcap_cl(path: &Path) -> Vec<f64> {
+    let mut cl = Vec::new();
+    Recording::open(path)
+        .unwrap()
+        .for_each_message(|topic, _, json| {
+            if topic == "/loads" {
+                cl.push(json["cl"].as_f64().unwrap());
+            }
+            Ok(())
+        })
+        .unwrap();
+    cl
+}
+
+#[test]
+fn rrd_holds_every_entity_once_per_step_and_the_mcap_cl() {
+    if !have_rerun_sdk() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (rrd, mcap) = (dir.path().join("w.rrd"), dir.path().join("w.mcap"));
+    let mut args = SHORT.to_vec();
+    args.extend([
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--out",
+        mcap.to_str().unwrap(),
+    ]);
+    let o = undulate(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = rrd_report(&rrd);
+    use undulate::record::rerun_sink::entity::*;
+    for path in [BODY, COLLOCATION, NORMALS, WAKE, PRESSURE_JUMP, CL, CT] {
+        let e = &report["entities"][format!("/{path}")];
+        let steps: Vec<u64> = serde_json::from_value(e["steps"].clone())
+            .unwrap_or_else(|_| panic!("no entity /{path}"));
+        assert_eq!(steps, (1..=STEPS).collect::<Vec<_>>(), "/{path}");
+    }
+    let cl: Vec<f64> = serde_json::from_value(report["cl"].clone()).unwrap();
+    assert_eq!(cl, mcap_cl(&mcap));
+}
+
+#[test]
+fn replay_of_the_mcap_equals_the_live_rrd() {
+    if !have_rerun_sdk() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (live, mcap, replayed) = (
+        dir.path().join("live.rrd"),
+        dir.path().join("w.mcap"),
+        dir.path().join("replay.rrd"),
+    );
+    let mut args = SHORT.to_vec();
+    args.extend([
+        "--rrd",
+        live.to_str().unwrap(),
+        "--out",
+        mcap.to_str().unwrap(),
+    ]);
+    assert!(undulate(&args).status.success());
+    let o = undulate(&[
+        "replay",
+        mcap.to_str().unwrap(),
+        "--rrd",
+        replayed.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (a, b) = (rrd_report(&live), rrd_report(&replayed));
+    assert_eq!(a["digest"].as_object().unwrap().len(), 7);
+    assert_eq!(a["digest"], b["digest"]);
+}
+
+fn free_port() -> u16 {
+    TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+#[test]
+fn streams_to_a_headless_viewer() {
+    if !have_rerun_sdk() || !have("rerun", &["--version"], "the rerun viewer (rerun-sdk)") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (saved, direct) = (dir.path().join("saved.rrd"), dir.path().join("direct.rrd"));
+    let port = free_port();
+    let mut viewer = Command::new("rerun")
+        .args([
+            "--save",
+            saved.to_str().unwrap(),
+            "--port",
+            &port.to_string(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(Instant::now() < deadline, "rerun did not start listening");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let mut args = SHORT.to_vec();
+    args.extend([
+        "--no-mcap",
+        "--rerun-connect",
+        &url,
+        "--rrd",
+        direct.to_str().unwrap(),
+    ]);
+    let o = undulate(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The viewer writes as it receives; give it a moment, then stop it as Ctrl-C would.
+    std::thread::sleep(Duration::from_secs(1));
+    Command::new("kill")
+        .args(["-INT", &viewer.id().to_string()])
+        .status()
+        .unwrap();
+    viewer.wait().unwrap();
+    assert_eq!(rrd_report(&saved)["digest"], rrd_report(&direct)["digest"]);
+}
+
+#[test]
+fn unreachable_viewer_warns_and_the_run_completes() {
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("w.mcap");
+    let url = format!("rerun+http://127.0.0.1:{}/proxy", free_port());
+    let mut args = SHORT.to_vec();
+    args.extend(["--rerun-connect", &url, "--out", mcap.to_str().unwrap()]);
+    let o = undulate(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(err.matches("warning").count(), 1, "{err}");
+    assert!(err.contains("no Rerun viewer is listening"), "{err}");
+    assert_eq!(mcap_cl(&mcap).len() as u64, STEPS);
+}
+
+/// A viewer killed mid-run: the run completes, says so once, and the MCAP is complete.
+#[test]
+fn viewer_closed_mid_run_does_not_stop_the_run() {
+    if !have("rerun", &["--version"], "the rerun viewer (rerun-sdk)") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mcap = dir.path().join("c.mcap");
+    let port = free_port();
+    let mut viewer = Command::new("rerun")
+        .args([
+            "--save",
+            dir.path().join("v.rrd").to_str().unwrap(),
+            "--port",
+            &port.to_string(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let run = Command::new(env!("CARGO_BIN_EXE_undulate"))
+        .args([
+            "run",
+            "chopra-large",
+            "--rerun-connect",
+            &url,
+            "--out",
+            mcap.to_str().unwrap(),
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    viewer.kill().unwrap();
+    viewer.wait().unwrap();
+    let o = run.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.lines().filter(|l| l.contains("warning")).count() <= 1,
+        "{err}"
+    );
+    assert_eq!(mcap_cl(&mcap).len(), 1200);
+}
