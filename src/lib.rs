@@ -8,6 +8,7 @@
 pub mod case;
 pub mod flow;
 pub mod kinematics;
+pub mod recoil;
 pub mod record;
 pub mod sim;
 pub mod validate;

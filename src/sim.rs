@@ -1,26 +1,38 @@
-//! The time loop (Section 2.8, Fig. 2.6): geometry, solve, loads, wake roll-up; one
+//! The time loop (Section 2.8, Fig. 2.6): geometry, solve, loads, recoil, wake roll-up; one
 //! [`StepRecord`] per step handed to the sinks.
 
+use crate::Vec2;
 use crate::case::Case;
 use crate::flow::kernel::Kernel;
 use crate::flow::loads::{Forces, pressure_jump, suction_force, wedge};
-use crate::flow::panel2d::{BodyGeometry, Panels, solve_steady, solve_unsteady};
+use crate::flow::panel2d::{BodyGeometry, FactoredInfluence, Panels, Strengths};
 use crate::flow::wake::Wake;
-use crate::kinematics::{Frame, Midline, Pose};
-use crate::record::{Body, Loads, Sink, StepRecord, messages};
+use crate::kinematics::{BodySamples, Frame, Midline};
+use crate::recoil::{self, RecoilError};
+use crate::record::{Body, Loads, Recoil, Sink, StepRecord, messages};
+use nalgebra::{DMatrix, DVector, Vector2};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// A run that stopped on a non-finite value.
+/// A run that stopped: a non-finite value, or a recoil that did not converge.
 #[derive(Debug, thiserror::Error)]
-#[error("diverged at step {step} (t = {t}): {quantity} is not finite")]
-pub struct Divergence {
-    pub step: u64,
-    pub t: f64,
-    pub quantity: &'static str,
+pub enum Divergence {
+    #[error("diverged at step {step} (t = {t}): {quantity} is not finite")]
+    NotFinite {
+        step: u64,
+        t: f64,
+        quantity: &'static str,
+    },
+    #[error("at step {step} (t = {t})")]
+    Recoil {
+        step: u64,
+        t: f64,
+        #[source]
+        source: RecoilError,
+    },
 }
 
 /// Running sums of bound circulation at the previous steps, for d/dt in eq 2.47.
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct RunningSumHistory {
     previous: Vec<Vec<f64>>,
 }
@@ -47,11 +59,89 @@ impl RunningSumHistory {
     }
 }
 
+/// Recoil parameters x = (R, Theta) at the last step and the last two increments. The unknown
+/// of each step is the increment u = x_k - x_{k-1}: rates and accelerations (eqs 3.17-3.18)
+/// are formed from increments, so they keep their precision when x itself is large.
+#[derive(Clone, Default)]
+struct RecoilHistory {
+    last: Vector2<f64>,
+    d1: Vector2<f64>,
+    d2: Vector2<f64>,
+    jacobian: Option<DMatrix<f64>>,
+}
+
+impl RecoilHistory {
+    /// The frame for the trial increment `u`: x = x_{k-1} + u, dx/dt = (3u - d1) / 2dt and
+    /// d2x/dt2 = (u - d1) / dt^2, the second-order backward differences of eqs 3.17-3.18.
+    fn frame(&self, speed: f64, u: Vector2<f64>, dt: f64) -> Frame {
+        let x = self.last + u;
+        let rate = (3.0 * u - self.d1) / (2.0 * dt);
+        let accel = (u - self.d1) / (dt * dt);
+        Frame {
+            speed,
+            r: x[0],
+            r_dot: rate[0],
+            r_ddot: accel[0],
+            theta: x[1],
+            theta_dot: rate[1],
+            theta_ddot: accel[1],
+        }
+    }
+
+    /// The frame's position a fraction `back` of the step earlier (for the shed vortex).
+    fn frame_before(&self, speed: f64, u: Vector2<f64>, back: f64) -> Frame {
+        let x = self.last + (1.0 - back) * u;
+        Frame {
+            speed,
+            r: x[0],
+            theta: x[1],
+            ..Default::default()
+        }
+    }
+
+    /// First guess by quadratic extrapolation, x_k = 3x_{k-1} - 3x_{k-2} + x_{k-3} (eq 3.23),
+    /// as the increment 2 d1 - d2.
+    fn extrapolate(&self) -> Vector2<f64> {
+        2.0 * self.d1 - self.d2
+    }
+
+    fn push(&mut self, u: Vector2<f64>) {
+        self.d2 = self.d1;
+        self.d1 = u;
+        self.last += u;
+    }
+}
+
+/// Everything one trial frame gives: the flow solution and the loads (Section 2.4).
+struct Trial {
+    frame: Frame,
+    geom: BodyGeometry,
+    strengths: Strengths,
+    shed_at: Vec2,
+    running_sums: Vec<f64>,
+    dp: Vec<f64>,
+    forces: Forces,
+    /// Body inertia: d/dt of X momentum, Z momentum and angular momentum about X_0.
+    inertia: [f64; 3],
+}
+
+impl Trial {
+    /// Hydrodynamic minus inertial: X-force, Z-force, moment (eqs 3.8, 3.10).
+    fn residuals(&self) -> [f64; 3] {
+        [
+            self.forces.force.x - self.inertia[0],
+            self.forces.force.y - self.inertia[1],
+            self.forces.moment - self.inertia[2],
+        ]
+    }
+}
+
 /// A simulation in progress: the case, its discretisation and the flow state.
 pub struct Simulation {
     pub case: Case,
     midline: Box<dyn Midline>,
     panels: Panels,
+    sample_s: Vec<f64>,
     kernel: Kernel,
     pub dt: f64,
     pub steps: u64,
@@ -59,6 +149,8 @@ pub struct Simulation {
     wake: Wake,
     bound_total: f64,
     history: RunningSumHistory,
+    recoil: RecoilHistory,
+    recoil_start: Option<f64>,
 }
 
 fn running_sum(gamma: &[f64]) -> Vec<f64> {
@@ -79,10 +171,13 @@ impl Simulation {
     /// Sets up a validated case.
     pub fn new(case: &Case) -> Result<Self, crate::case::CaseError> {
         let (dt, steps) = case.timing()?;
+        let panels = Panels::new(case.body.n, case.body.panelling, case.body.l);
         Ok(Simulation {
             midline: case.midline(),
-            panels: Panels::new(case.body.n, case.body.panelling, case.body.l),
+            sample_s: panels.sample_points(),
+            panels,
             kernel: case.kernel(),
+            recoil_start: case.recoil_start(),
             case: case.clone(),
             dt,
             steps,
@@ -90,68 +185,158 @@ impl Simulation {
             wake: Wake::default(),
             bound_total: 0.0,
             history: RunningSumHistory::default(),
+            recoil: RecoilHistory::default(),
         })
     }
 
-    fn frame(&self) -> Frame {
-        Frame::swimming(self.case.speed())
-    }
-
-    /// Advances one step: solve at t = (step + 1) dt, record, then move the wake.
-    pub fn advance(&mut self) -> Result<StepRecord, Divergence> {
-        self.step += 1;
-        let t = self.step as f64 * self.dt;
-        let diverged = |quantity| Divergence {
-            step: self.step,
-            t,
-            quantity,
-        };
-        let pose = Pose {
-            midline: self.midline.as_ref(),
-            frame: self.frame(),
-        };
-        let geom = BodyGeometry::at(&self.panels, &pose, t);
-        let l = self.case.body.l;
-
+    /// Solves the flow for the body carried by `frame`: bound and shed strengths, pressure
+    /// jump, suction, forces and the body's inertia. Changes no state.
+    fn trial(
+        &self,
+        samples: &BodySamples,
+        influence: &FactoredInfluence,
+        frame: Frame,
+        shed_frame: Frame,
+    ) -> Trial {
+        let t = samples.t;
+        let geom = BodyGeometry::new(&samples.in_frame(&frame));
         let mut wake_vel = self.wake.velocities(&self.kernel, &geom.colloc);
-        let (bound, rate) = if self.case.is_steady() {
-            let s = solve_steady(&geom, &self.kernel);
-            (s.bound, vec![0.0; geom.n()])
+        let (strengths, shed_at, running_sums, rate) = if self.case.is_steady() {
+            let s = influence.solve_steady(&geom);
+            (s, Vec2::zeros(), Vec::new(), vec![0.0; geom.n()])
         } else {
-            let shed_at = pose.point(l, t - self.case.wake.k * self.dt).pos;
-            let s = solve_unsteady(&geom, &self.kernel, &wake_vel, shed_at, self.bound_total);
-            self.wake.shed(shed_at, s.shed);
+            let t_shed = t - self.case.wake.k * self.dt;
+            let te = self.midline.h(self.case.body.l, t_shed);
+            let shed_at = shed_frame.apply(t_shed, te).pos;
+            let s =
+                influence.solve_unsteady(&geom, &self.kernel, &wake_vel, shed_at, self.bound_total);
             for (v, &c) in wake_vel.iter_mut().zip(&geom.colloc) {
                 *v += s.shed * self.kernel.unit_velocity(c, shed_at);
             }
             let sums = running_sum(&s.bound);
             let rate = self.history.rate(&sums, self.dt);
-            self.history.push(sums);
-            (s.bound, rate)
+            (s, shed_at, sums, rate)
         };
-        if !all_finite(&bound) {
-            return Err(diverged("bound circulation"));
-        }
-        let dp = pressure_jump(&geom, &self.kernel, &bound, &wake_vel, &rate);
+        let dp = pressure_jump(&geom, &self.kernel, &strengths.bound, &wake_vel, &rate);
+        // The wake's velocity at the suction point, the vortex shed this step included.
+        let wake_at = |p: Vec2| {
+            self.wake.velocities(&self.kernel, &[p])[0]
+                + strengths.shed * self.kernel.unit_velocity(p, shed_at)
+        };
         let suction = suction_force(
             &geom,
             &self.kernel,
-            &bound,
-            &self.wake,
+            &strengths.bound,
+            wake_at,
             self.case.suction_fraction(),
         );
-        let origin = pose.frame.origin(t);
+        let origin = frame.origin(t);
         let forces = Forces::integrate(&geom, &dp, suction, origin);
-        if !all_finite(&dp) || !all_finite(forces.force.iter()) || !forces.moment.is_finite() {
-            return Err(diverged("pressure jump"));
+        let inertia = self.inertia(&geom, origin);
+        Trial {
+            frame,
+            geom,
+            strengths,
+            shed_at,
+            running_sums,
+            dp,
+            forces,
+            inertia,
         }
-        let record = self.record(&pose, &geom, t, bound.clone(), dp, &forces);
+    }
 
-        if self.case.wake.rollup {
-            self.wake
-                .roll_up(&self.kernel, &geom.vortices, &bound, self.dt);
+    /// Body inertia: integrals of m_b X'' and (X - X_0) ^ m_b X'' by the midpoint rule on the
+    /// panels, uniform m_b = M_b / l (eqs 3.8, 3.10).
+    fn inertia(&self, geom: &BodyGeometry, origin: Vec2) -> [f64; 3] {
+        let m_b = self.case.body.mass / self.case.body.l;
+        let mut out = [0.0; 3];
+        for (j, p) in geom.midpoints.iter().enumerate() {
+            let dm = m_b * self.panels.ds(j);
+            out[0] += dm * p.acc.x;
+            out[1] += dm * p.acc.y;
+            out[2] += dm * wedge(p.pos - origin, p.acc);
         }
-        let te = geom.trailing_edge();
+        out
+    }
+
+    /// Advances one step: solve at t = (step + 1) dt (with the recoil once t >= t_r), record,
+    /// then move the wake.
+    pub fn advance(&mut self) -> Result<StepRecord, Divergence> {
+        self.step += 1;
+        let t = self.step as f64 * self.dt;
+        let (step, dt, speed) = (self.step, self.dt, self.case.speed());
+        let samples = BodySamples::new(self.midline.as_ref(), self.sample_s.clone(), t);
+        // Any frame gives the same influence matrix: factor it once for the step.
+        let influence = FactoredInfluence::new(
+            &BodyGeometry::new(&samples.in_frame(&Frame::swimming(speed))),
+            &self.kernel,
+        );
+        let k = self.case.wake.k;
+        // The trial frame for increment u, and its position at t - k dt (shed vortex).
+        let frames = |u: Vector2<f64>| {
+            (
+                self.recoil.frame(speed, u, dt),
+                self.recoil.frame_before(speed, u, k),
+            )
+        };
+        let active = self.recoil_start.is_some_and(|t_r| t >= t_r - 1e-9 * dt);
+        let (trial, iterations, evaluations) = if active {
+            let tol = self.case.recoil.tolerance;
+            let opts = recoil::Options {
+                tolerance: tol,
+                ..Default::default()
+            };
+            let x0 = self.recoil.extrapolate();
+            // Residuals on the scale of the hydrodynamic force at the first guess (the moment
+            // divided by the body length).
+            let (f0, s0) = frames(x0);
+            let first = self.trial(&samples, &influence, f0, s0);
+            let force_scale = first.forces.force.norm().max(1e-12);
+            let scale = Vector2::new(force_scale, force_scale * self.case.body.l);
+            let residual = |x: &DVector<f64>| {
+                let (f, s) = frames(Vector2::new(x[0], x[1]));
+                let r = self.trial(&samples, &influence, f, s).residuals();
+                DVector::from_vec(vec![r[1] / scale[0], r[2] / scale[1]])
+            };
+            let x0 = DVector::from_column_slice(x0.as_slice());
+            let solved = recoil::solve(residual, x0, self.recoil.jacobian.clone(), &opts)
+                .map_err(|source| Divergence::Recoil { step, t, source })?;
+            let x = Vector2::new(solved.x[0], solved.x[1]);
+            let (f, s) = frames(x);
+            let trial = self.trial(&samples, &influence, f, s);
+            self.recoil.jacobian = Some(solved.jacobian);
+            self.recoil.push(x);
+            (
+                trial,
+                solved.iterations as u64,
+                solved.evaluations as u64 + 2,
+            )
+        } else {
+            let (f, s) = frames(Vector2::zeros());
+            (self.trial(&samples, &influence, f, s), 0, 0)
+        };
+        let not_finite = |quantity| Divergence::NotFinite { step, t, quantity };
+        if !all_finite(&trial.strengths.bound) {
+            return Err(not_finite("bound circulation"));
+        }
+        if !all_finite(&trial.dp) || !all_finite(trial.forces.force.iter()) {
+            return Err(not_finite("pressure jump"));
+        }
+
+        if !self.case.is_steady() {
+            self.wake.shed(trial.shed_at, trial.strengths.shed);
+            self.history.push(trial.running_sums.clone());
+        }
+        let record = self.record(&trial, t, active, iterations, evaluations);
+        if self.case.wake.rollup {
+            self.wake.roll_up(
+                &self.kernel,
+                &trial.geom.vortices,
+                &trial.strengths.bound,
+                self.dt,
+            );
+        }
+        let te = trial.geom.trailing_edge();
         if let Some(d) = self.case.wake.d_a {
             self.wake.amalgamate(te, d);
         }
@@ -159,46 +344,29 @@ impl Simulation {
             self.wake.truncate(te, d);
         }
         if !all_finite(self.wake.pos.iter().flat_map(|p| p.iter())) {
-            return Err(diverged("wake vortex position"));
+            return Err(not_finite("wake vortex position"));
         }
-        self.bound_total = bound.iter().sum();
+        self.bound_total = trial.strengths.bound.iter().sum();
         Ok(record)
-    }
-
-    /// Body inertia: integrals of m_b X'' and (X - X_0) ^ m_b X'' by the midpoint rule on the
-    /// panels, uniform m_b = M_b / l (eqs 3.8, 3.10).
-    fn inertia(&self, pose: &Pose, t: f64) -> (f64, f64, f64) {
-        let m_b = self.case.body.mass / self.case.body.l;
-        if m_b == 0.0 {
-            return (0.0, 0.0, 0.0);
-        }
-        let origin = pose.frame.origin(t);
-        (0..self.panels.n()).fold((0.0, 0.0, 0.0), |(fx, fz, m), j| {
-            let p = pose.point(self.panels.s_at(j, 0.5), t);
-            let dm = m_b * self.panels.ds(j);
-            (
-                fx + dm * p.acc.x,
-                fz + dm * p.acc.y,
-                m + dm * wedge(p.pos - origin, p.acc),
-            )
-        })
     }
 
     fn record(
         &self,
-        pose: &Pose,
-        geom: &BodyGeometry,
+        trial: &Trial,
         t: f64,
-        gamma: Vec<f64>,
-        dp: Vec<f64>,
-        forces: &Forces,
+        active: bool,
+        iterations: u64,
+        evaluations: u64,
     ) -> StepRecord {
         let step = self.step;
+        let geom = &trial.geom;
+        let forces = &trial.forces;
         let sc = self.panels.s_colloc();
-        let xs = |v: &[crate::Vec2]| v.iter().map(|p| p.x).collect::<Vec<_>>();
-        let zs = |v: &[crate::Vec2]| v.iter().map(|p| p.y).collect::<Vec<_>>();
+        let xs = |v: &[Vec2]| v.iter().map(|p| p.x).collect::<Vec<_>>();
+        let zs = |v: &[Vec2]| v.iter().map(|p| p.y).collect::<Vec<_>>();
         let q = 0.5 * self.case.speed().powi(2) * self.case.body.l;
-        let (inertia_x, inertia_z, inertia_moment) = self.inertia(pose, t);
+        let [inertia_x, inertia_z, inertia_moment] = trial.inertia;
+        let [residual_x, residual_z, residual_moment] = trial.residuals();
         StepRecord {
             body: Body {
                 step,
@@ -226,8 +394,8 @@ impl Simulation {
                 step,
                 t,
                 sc,
-                dp,
-                gamma,
+                dp: trial.dp.clone(),
+                gamma: trial.strengths.bound.clone(),
                 lift: forces.lift(),
                 thrust: forces.thrust(),
                 suction: forces.suction.norm(),
@@ -237,6 +405,21 @@ impl Simulation {
                 inertia_x,
                 inertia_z,
                 inertia_moment,
+            },
+            recoil: Recoil {
+                step,
+                t,
+                r_x: 0.0,
+                r_z: trial.frame.r,
+                theta: trial.frame.theta,
+                r_z_dot: trial.frame.r_dot,
+                theta_dot: trial.frame.theta_dot,
+                residual_x,
+                residual_z,
+                residual_moment,
+                iterations,
+                evaluations,
+                active,
             },
         }
     }

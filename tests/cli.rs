@@ -25,7 +25,7 @@ fn short_wagner(out: &Path) -> Output {
     ])
 }
 
-const TOPICS: [&str; 3] = ["/body", "/loads", "/wake"];
+const TOPICS: [&str; 4] = ["/body", "/loads", "/recoil", "/wake"];
 
 #[test]
 fn run_writes_a_recording_that_reads_back() {

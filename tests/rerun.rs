@@ -87,7 +87,17 @@ fn rrd_holds_every_entity_once_per_step_and_the_mcap_cl() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report = rrd_report(&rrd);
     use undulate::record::rerun_sink::entity::*;
-    for path in [BODY, COLLOCATION, NORMALS, WAKE, PRESSURE_JUMP, CL, CT] {
+    for path in [
+        BODY,
+        COLLOCATION,
+        NORMALS,
+        WAKE,
+        PRESSURE_JUMP,
+        CL,
+        CT,
+        RECOIL_R,
+        RECOIL_THETA,
+    ] {
         let e = &report["entities"][format!("/{path}")];
         let steps: Vec<u64> = serde_json::from_value(e["steps"].clone())
             .unwrap_or_else(|_| panic!("no entity /{path}"));
@@ -124,7 +134,7 @@ fn replay_of_the_mcap_equals_the_live_rrd() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (a, b) = (rrd_report(&live), rrd_report(&replayed));
-    assert_eq!(a["digest"].as_object().unwrap().len(), 7);
+    assert_eq!(a["digest"].as_object().unwrap().len(), 9);
     assert_eq!(a["digest"], b["digest"]);
 }
 

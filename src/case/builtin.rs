@@ -8,6 +8,12 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("heave-garrick", include_str!("builtin/heave-garrick.toml")),
     ("lunate-small", include_str!("builtin/lunate-small.toml")),
     ("chopra-large", include_str!("builtin/chopra-large.toml")),
+    ("waving-small", include_str!("builtin/waving-small.toml")),
+    (
+        "anguilliform-recoil",
+        include_str!("builtin/anguilliform-recoil.toml"),
+    ),
+    ("saithe-2d", include_str!("builtin/saithe-2d.toml")),
 ];
 
 /// The TOML text of the built-in case `name`.

@@ -7,7 +7,7 @@ pub use builtin::{BUILTIN, builtin};
 
 use crate::flow::kernel::{CoreModel, Kernel};
 use crate::flow::panel2d::Panelling;
-use crate::kinematics::{Chopra, Midline, PitchHeave, Translation};
+use crate::kinematics::{Chopra, Midline, PitchHeave, Translation, TravellingWave};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::path::Path;
@@ -35,6 +35,8 @@ pub struct Case {
     pub wake: WakeSection,
     #[serde(default)]
     pub suction: SuctionSection,
+    #[serde(default)]
+    pub recoil: RecoilSection,
 }
 
 /// The body and its discretisation.
@@ -82,6 +84,26 @@ pub enum Motion {
         /// Pitch axis b, arc length from the nose.
         b: f64,
         omega: f64,
+    },
+    /// Travelling wave h_z = Re([A e^{alpha s} - iB(s^beta - b)] e^{i(ks - omega t + xi)}) on an
+    /// inextensible waving plate (eqs 3.2-3.6).
+    Waving {
+        #[serde(rename = "U", default = "one")]
+        speed: f64,
+        #[serde(rename = "A")]
+        a: f64,
+        #[serde(default)]
+        alpha: f64,
+        #[serde(rename = "B", default)]
+        b_amp: f64,
+        #[serde(default = "one")]
+        beta: f64,
+        #[serde(default)]
+        b: f64,
+        k: f64,
+        omega: f64,
+        #[serde(default)]
+        xi: f64,
     },
     /// Chopra's large-amplitude heave, small angle of attack (eqs 2.111-2.115).
     Chopra {
@@ -152,6 +174,34 @@ pub struct SuctionSection {
     /// Fraction a of the leading panel; default 1/pi (uniform) or 4/pi^2 (cosine).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub a: Option<f64>,
+}
+
+/// Lighthill's recoil correction (Section 3.3).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RecoilSection {
+    pub enabled: bool,
+    /// Switch-on time t_r in periods of the motion (t_r / T).
+    #[serde(rename = "t_r_over_T", default)]
+    pub t_r_periods: f64,
+    /// Converged when the force and moment residuals are below this fraction of the
+    /// hydrodynamic force and moment.
+    #[serde(default = "default_recoil_tolerance")]
+    pub tolerance: f64,
+}
+
+impl Default for RecoilSection {
+    fn default() -> Self {
+        RecoilSection {
+            enabled: false,
+            t_r_periods: 0.0,
+            tolerance: default_recoil_tolerance(),
+        }
+    }
+}
+
+fn default_recoil_tolerance() -> f64 {
+    1e-10
 }
 
 fn one() -> f64 {
@@ -245,6 +295,33 @@ impl Case {
                 finite("motion.b", axis)?;
                 positive("motion.omega", omega)?;
             }
+            Motion::Waving {
+                speed,
+                a,
+                alpha,
+                b_amp,
+                beta,
+                b,
+                k,
+                omega,
+                xi,
+            } => {
+                positive("motion.U", speed)?;
+                for (f, v) in [
+                    ("motion.A", a),
+                    ("motion.alpha", alpha),
+                    ("motion.B", b_amp),
+                    ("motion.b", b),
+                    ("motion.k", k),
+                    ("motion.xi", xi),
+                ] {
+                    finite(f, v)?;
+                }
+                if !(beta.is_finite() && beta >= 1.0) {
+                    return Err(bad("motion.beta", beta, "a finite number >= 1"));
+                }
+                positive("motion.omega", omega)?;
+            }
             Motion::Chopra {
                 speed,
                 h,
@@ -274,6 +351,14 @@ impl Case {
         }
         if let Some(a) = self.suction.a {
             in_range("suction.a", a, 0.0, 1.0, "in (0, 1)")?;
+        }
+        let r = &self.recoil;
+        non_negative("recoil.t_r_over_T", r.t_r_periods)?;
+        in_range("recoil.tolerance", r.tolerance, 0.0, 1.0, "in (0, 1)")?;
+        if r.enabled && (self.is_steady() || self.midline().period().is_none()) {
+            return Err(CaseError(
+                "recoil.enabled: recoil needs a periodic motion (t_r is in periods)".into(),
+            ));
         }
         self.timing().map(|_| ())
     }
@@ -337,6 +422,7 @@ impl Case {
             Motion::Steady { speed, .. }
             | Motion::Impulsive { speed, .. }
             | Motion::PitchHeave { speed, .. }
+            | Motion::Waving { speed, .. }
             | Motion::Chopra { speed, .. } => speed,
         }
     }
@@ -366,6 +452,27 @@ impl Case {
                 axis: b,
                 omega,
             }),
+            Motion::Waving {
+                a,
+                alpha,
+                b_amp,
+                beta,
+                b,
+                k,
+                omega,
+                xi,
+                ..
+            } => Box::new(TravellingWave {
+                length: l,
+                a,
+                alpha,
+                b_amp,
+                beta,
+                b,
+                k,
+                omega,
+                xi,
+            }),
             Motion::Chopra {
                 speed,
                 h,
@@ -379,6 +486,14 @@ impl Case {
                 omega,
             }),
         }
+    }
+
+    /// Recoil switch-on time t_r, if recoil is on.
+    pub fn recoil_start(&self) -> Option<f64> {
+        let period = self.midline().period()?;
+        self.recoil
+            .enabled
+            .then_some(self.recoil.t_r_periods * period)
     }
 
     pub fn kernel(&self) -> Kernel {

@@ -3,7 +3,6 @@
 
 use super::kernel::Kernel;
 use super::panel2d::BodyGeometry;
-use super::wake::Wake;
 use crate::Vec2;
 use std::f64::consts::PI;
 
@@ -41,19 +40,19 @@ pub fn pressure_jump(
 }
 
 /// Leading-edge suction force T_s = -pi rho C_s^2 tau_0 (eqs 2.74-2.75), with C_s taken a
-/// fraction `a` of the leading panel behind the nose.
+/// fraction `a` of the leading panel behind the nose; `wake_velocity` gives V_w at a point.
 pub fn suction_force(
     geom: &BodyGeometry,
     kernel: &Kernel,
     bound: &[f64],
-    wake: &Wake,
+    wake_velocity: impl Fn(Vec2) -> Vec2,
     a: f64,
 ) -> Vec2 {
     let (tau, dl0) = (geom.tangent[0], geom.dl[0]);
     let x = a * dl0;
     let at = geom.nodes[0] + x * tau;
     let v_m = kernel.velocity(at, &geom.vortices[1..], &bound[1..]);
-    let v_w = wake.velocities(kernel, &[at])[0];
+    let v_w = wake_velocity(at);
     let c_s = (bound[0] / (2.0 * dl0) + (v_m + v_w).dot(&tau)) * x.sqrt();
     -PI * c_s * c_s * tau
 }

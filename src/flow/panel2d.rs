@@ -3,9 +3,9 @@
 
 use super::kernel::Kernel;
 use crate::Vec2;
-use crate::kinematics::Pose;
+use crate::kinematics::PointMotion;
 use faer::Mat;
-use faer::linalg::solvers::Solve;
+use faer::linalg::solvers::{PartialPivLu, Solve};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -46,6 +46,17 @@ impl Panels {
         self.s[j] + f * (self.s[j + 1] - self.s[j])
     }
 
+    /// The material points sampled each step: the N + 1 nodes, the N collocation points,
+    /// then the N panel midpoints (for the body's inertia), in the order
+    /// [`BodyGeometry::new`] expects.
+    pub fn sample_points(&self) -> Vec<f64> {
+        let n = self.n();
+        let mut s = self.s.clone();
+        s.extend((0..n).map(|j| self.s_at(j, 0.75)));
+        s.extend((0..n).map(|j| self.s_at(j, 0.5)));
+        s
+    }
+
     /// Material arc lengths of the collocation points.
     pub fn s_colloc(&self) -> Vec<f64> {
         (0..self.n()).map(|j| self.s_at(j, 0.75)).collect()
@@ -71,20 +82,23 @@ pub struct BodyGeometry {
     pub dl: Vec<f64>,
     /// Body velocity at the collocation points.
     pub colloc_vel: Vec<Vec2>,
+    /// Motion of the panel midpoints (for the body's inertia).
+    pub midpoints: Vec<PointMotion>,
 }
 
 impl BodyGeometry {
-    /// Geometry of the body in `pose` at time `t` (eqs 2.18-2.19).
-    pub fn at(panels: &Panels, pose: &Pose, t: f64) -> Self {
-        let nodes: Vec<Vec2> = panels.s.iter().map(|&s| pose.point(s, t).pos).collect();
-        let n = panels.n();
+    /// Geometry from the lab-frame motion of [`Panels::sample_points`] (eqs 2.18-2.19).
+    pub fn new(lab: &[PointMotion]) -> Self {
+        let n = (lab.len() - 1) / 3;
+        let nodes: Vec<Vec2> = lab[..=n].iter().map(|p| p.pos).collect();
         let mut g = BodyGeometry {
             vortices: Vec::with_capacity(n),
             colloc: Vec::with_capacity(n),
             tangent: Vec::with_capacity(n),
             normal: Vec::with_capacity(n),
             dl: Vec::with_capacity(n),
-            colloc_vel: Vec::with_capacity(n),
+            colloc_vel: lab[n + 1..=2 * n].iter().map(|p| p.vel).collect(),
+            midpoints: lab[2 * n + 1..].to_vec(),
             nodes,
         };
         for j in 0..n {
@@ -97,7 +111,6 @@ impl BodyGeometry {
             g.tangent.push(tau);
             g.normal.push(Vec2::new(-tau.y, tau.x));
             g.dl.push(len);
-            g.colloc_vel.push(pose.point(panels.s_at(j, 0.75), t).vel);
         }
         g
     }
@@ -135,45 +148,66 @@ pub struct Strengths {
     pub shed: f64,
 }
 
-/// Unsteady solve: no flow through the body (2.21) and Kelvin's theorem (2.22) for the N bound
-/// vortices and the vortex shed at `shed_at`, given the wake's velocity at the collocation
-/// points and the total bound circulation of the previous step.
-pub fn solve_unsteady(
-    geom: &BodyGeometry,
-    kernel: &Kernel,
-    wake_velocity: &[Vec2],
-    shed_at: Vec2,
-    previous_bound_total: f64,
-) -> Strengths {
-    let n = geom.n();
-    let a = geom.influence_matrix(kernel);
-    let rhs = geom.normal_flow(wake_velocity);
-    let m = Mat::from_fn(n + 1, n + 1, |i, j| match (i < n, j < n) {
-        (true, true) => a[(i, j)],
-        (true, false) => kernel
-            .unit_velocity(geom.colloc[i], shed_at)
-            .dot(&geom.normal[i]),
-        (false, _) => 1.0,
-    });
-    let x = solve_dense(&m, |i| if i < n { rhs[i] } else { previous_bound_total });
-    Strengths {
-        bound: x[..n].to_vec(),
-        shed: x[n],
+/// The body-body influence matrix of eq 2.20, LU-factored (partial pivoting) once per step.
+/// A rigid translation or rotation of the body leaves it unchanged (the kernel turns with
+/// the body), so every recoil trial frame of the step reuses the factors.
+pub struct FactoredInfluence {
+    lu: PartialPivLu<f64>,
+    n: usize,
+}
+
+impl FactoredInfluence {
+    pub fn new(geom: &BodyGeometry, kernel: &Kernel) -> Self {
+        FactoredInfluence {
+            lu: geom.influence_matrix(kernel).partial_piv_lu(),
+            n: geom.n(),
+        }
     }
-}
 
-/// Steady solve with the starting vortex at infinity (Section 2.5): no shedding, no Kelvin row.
-pub fn solve_steady(geom: &BodyGeometry, kernel: &Kernel) -> Strengths {
-    let rhs = geom.normal_flow(&vec![Vec2::zeros(); geom.n()]);
-    let bound = solve_dense(&geom.influence_matrix(kernel), |i| rhs[i]);
-    Strengths { bound, shed: 0.0 }
-}
+    fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let mut x = Mat::from_fn(self.n, 1, |i, _| b[i]);
+        self.lu.solve_in_place(x.as_mut());
+        (0..self.n).map(|i| x[(i, 0)]).collect()
+    }
 
-/// Solves m x = b by LU with partial pivoting.
-fn solve_dense(m: &Mat<f64>, b: impl Fn(usize) -> f64) -> Vec<f64> {
-    let mut x = Mat::from_fn(m.nrows(), 1, |i, _| b(i));
-    m.partial_piv_lu().solve_in_place(x.as_mut());
-    (0..m.nrows()).map(|i| x[(i, 0)]).collect()
+    /// Unsteady solve: no flow through the body (2.21) and Kelvin's theorem (2.22) for the N
+    /// bound vortices and the vortex shed at `shed_at`, given the wake's velocity at the
+    /// collocation points and the previous step's total bound circulation. The Kelvin row and
+    /// the shed column border the factored matrix: with x = A^-1 rhs and y = A^-1 a_shed,
+    /// Gamma_shed = (G - sum x) / (1 - sum y) and Gamma = x - y Gamma_shed.
+    pub fn solve_unsteady(
+        &self,
+        geom: &BodyGeometry,
+        kernel: &Kernel,
+        wake_velocity: &[Vec2],
+        shed_at: Vec2,
+        previous_bound_total: f64,
+    ) -> Strengths {
+        let x = self.solve(&geom.normal_flow(wake_velocity));
+        let shed_column: Vec<f64> = (0..self.n)
+            .map(|i| {
+                kernel
+                    .unit_velocity(geom.colloc[i], shed_at)
+                    .dot(&geom.normal[i])
+            })
+            .collect();
+        let y = self.solve(&shed_column);
+        let shed = (previous_bound_total - x.iter().sum::<f64>()) / (1.0 - y.iter().sum::<f64>());
+        Strengths {
+            bound: x.iter().zip(&y).map(|(x, y)| x - y * shed).collect(),
+            shed,
+        }
+    }
+
+    /// Steady solve with the starting vortex at infinity (Section 2.5): no shedding, no
+    /// Kelvin row.
+    pub fn solve_steady(&self, geom: &BodyGeometry) -> Strengths {
+        let rhs = geom.normal_flow(&vec![Vec2::zeros(); geom.n()]);
+        Strengths {
+            bound: self.solve(&rhs),
+            shed: 0.0,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -203,16 +237,80 @@ mod tests {
             length: 1.0,
             alpha: 0.01,
         };
-        let pose = Pose {
-            midline: &mid,
-            frame: crate::kinematics::Frame::swimming(1.0),
-        };
-        let geom = BodyGeometry::at(&Panels::new(1, Panelling::Uniform, 1.0), &pose, 0.0);
+        let panels = Panels::new(1, Panelling::Uniform, 1.0);
+        let samples = crate::kinematics::BodySamples::new(&mid, panels.sample_points(), 0.0);
+        let frame = crate::kinematics::Frame::swimming(1.0);
+        let geom = BodyGeometry::new(&samples.in_frame(&frame));
         let kernel = Kernel {
             model: super::super::kernel::CoreModel::Rankine,
             radius: 1e-9,
         };
-        let g = solve_steady(&geom, &kernel).bound[0];
+        let g = FactoredInfluence::new(&geom, &kernel)
+            .solve_steady(&geom)
+            .bound[0];
         assert!((g - PI * 0.01f64.sin()).abs() < 1e-12, "{g}");
+    }
+
+    fn pitching_plate(frame: crate::kinematics::Frame) -> BodyGeometry {
+        let mid = crate::kinematics::PitchHeave {
+            length: 1.0,
+            heave: 0.1,
+            pitch: 0.3,
+            axis: 0.2,
+            omega: 3.0,
+        };
+        let panels = Panels::new(12, Panelling::Cosine, 1.0);
+        let samples = crate::kinematics::BodySamples::new(&mid, panels.sample_points(), 0.4);
+        BodyGeometry::new(&samples.in_frame(&frame))
+    }
+
+    const KERNEL: Kernel = Kernel {
+        model: super::super::kernel::CoreModel::Rankine,
+        radius: 1e-9,
+    };
+
+    /// The bordered solve equals a direct LU solve of the full (N + 1) system.
+    #[test]
+    fn bordered_solve_equals_the_full_system() {
+        let geom = pitching_plate(crate::kinematics::Frame::swimming(1.0));
+        let n = geom.n();
+        let wake: Vec<Vec2> = (0..n).map(|i| Vec2::new(0.01 * i as f64, -0.02)).collect();
+        let shed_at = geom.trailing_edge() + Vec2::new(0.01, 0.003);
+        let s = FactoredInfluence::new(&geom, &KERNEL)
+            .solve_unsteady(&geom, &KERNEL, &wake, shed_at, 0.05);
+        let a = geom.influence_matrix(&KERNEL);
+        let rhs = geom.normal_flow(&wake);
+        let full = Mat::from_fn(n + 1, n + 1, |i, j| match (i < n, j < n) {
+            (true, true) => a[(i, j)],
+            (true, false) => KERNEL
+                .unit_velocity(geom.colloc[i], shed_at)
+                .dot(&geom.normal[i]),
+            (false, _) => 1.0,
+        });
+        let mut x = Mat::from_fn(n + 1, 1, |i, _| if i < n { rhs[i] } else { 0.05 });
+        full.partial_piv_lu().solve_in_place(x.as_mut());
+        for i in 0..n {
+            assert!((s.bound[i] - x[(i, 0)]).abs() < 1e-12);
+        }
+        assert!((s.shed - x[(n, 0)]).abs() < 1e-12);
+    }
+
+    /// A rigid motion of the body leaves the influence matrix unchanged.
+    #[test]
+    fn influence_matrix_is_invariant_under_rigid_motion() {
+        let a = pitching_plate(crate::kinematics::Frame::swimming(1.0)).influence_matrix(&KERNEL);
+        let moved = crate::kinematics::Frame {
+            speed: 1.0,
+            r: 0.3,
+            theta: 0.4,
+            ..Default::default()
+        };
+        let b = pitching_plate(moved).influence_matrix(&KERNEL);
+        let scale = (0..a.nrows()).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
+        for i in 0..a.nrows() {
+            for j in 0..a.ncols() {
+                assert!((a[(i, j)] - b[(i, j)]).abs() < 1e-12 * scale);
+            }
+        }
     }
 }

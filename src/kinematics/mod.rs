@@ -1,12 +1,15 @@
 //! Body motion: a midline described in the body frame, carried by a rigid frame that swims
 //! in -X (and, with recoil, translates and rotates; eqs 3.13-3.15).
 //!
-//! The hydrodynamics only asks [`Pose::point`] for the position, velocity and acceleration of
-//! a material point s at time t.
+//! The hydrodynamics only asks for the position, velocity and acceleration of material points
+//! s at time t: [`BodySamples`] holds the midline's answer for one step, and
+//! [`BodySamples::in_frame`] carries it into the lab by a trial recoil frame.
 
 mod plate;
+mod wave;
 
 pub use plate::{Chopra, PitchHeave, Translation};
+pub use wave::TravellingWave;
 
 use crate::Vec2;
 
@@ -23,6 +26,11 @@ pub trait Midline: Send + Sync {
     /// Body-frame displacement of material point `s` at time `t`, with its first and second
     /// time derivatives (eqs 2.11-2.12, 3.3-3.6).
     fn h(&self, s: f64, t: f64) -> PointMotion;
+    /// The same at several material points at once (midlines that integrate along s do it
+    /// in one pass).
+    fn sample(&self, s: &[f64], t: f64) -> Vec<PointMotion> {
+        s.iter().map(|&s| self.h(s, t)).collect()
+    }
     /// Body length l.
     fn length(&self) -> f64;
     /// Period of the motion, if it is periodic.
@@ -74,16 +82,24 @@ impl Frame {
     }
 }
 
-/// A midline and the frame that carries it: everything the hydrodynamics may ask.
-pub struct Pose<'a> {
-    pub midline: &'a dyn Midline,
-    pub frame: Frame,
+/// The midline sampled at a body's material points at one instant, in the body frame:
+/// computed once per step, carried by any number of trial frames (the recoil iterations).
+#[derive(Clone, Debug)]
+pub struct BodySamples {
+    pub t: f64,
+    pub s: Vec<f64>,
+    pub h: Vec<PointMotion>,
 }
 
-impl Pose<'_> {
-    /// Lab-frame position, velocity and acceleration of material point `s` at time `t`.
-    pub fn point(&self, s: f64, t: f64) -> PointMotion {
-        self.frame.apply(t, self.midline.h(s, t))
+impl BodySamples {
+    pub fn new(midline: &dyn Midline, s: Vec<f64>, t: f64) -> Self {
+        let h = midline.sample(&s, t);
+        BodySamples { t, s, h }
+    }
+
+    /// Lab-frame motion of every sample in `frame`.
+    pub fn in_frame(&self, frame: &Frame) -> Vec<PointMotion> {
+        self.h.iter().map(|&h| frame.apply(self.t, h)).collect()
     }
 }
 

@@ -88,7 +88,8 @@ impl Sink for McapSink {
         let t = step.t();
         self.write(&schemas::BODY, t, &step.body)?;
         self.write(&schemas::WAKE, t, &step.wake)?;
-        self.write(&schemas::LOADS, t, &step.loads)
+        self.write(&schemas::LOADS, t, &step.loads)?;
+        self.write(&schemas::RECOIL, t, &step.recoil)
     }
 
     fn finish(&mut self) -> anyhow::Result<()> {

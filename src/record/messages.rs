@@ -83,12 +83,44 @@ pub struct Loads {
     pub inertia_moment: f64,
 }
 
+/// The recoil correction at one step (topic /recoil, Section 3.3).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "undulate.Recoil")]
+pub struct Recoil {
+    pub step: u64,
+    pub t: f64,
+    /// Streamwise recoil translation R_X (0 until the full recoil is built).
+    pub r_x: f64,
+    /// Lateral recoil translation R (eq 3.13b).
+    pub r_z: f64,
+    /// Recoil rotation Theta of the body frame about its origin, radians (eq 3.13).
+    pub theta: f64,
+    /// dR/dt by second-order backward differences (eq 3.17).
+    pub r_z_dot: f64,
+    /// dTheta/dt (eq 3.17).
+    pub theta_dot: f64,
+    /// X-force residual: hydrodynamic force minus the body's rate of change of momentum
+    /// (not balanced by the lateral recoil; balancing it needs the drag, Section 5.6).
+    pub residual_x: f64,
+    /// Z-force residual, hydrodynamic minus inertial (eq 3.8), after solving.
+    pub residual_z: f64,
+    /// Moment residual about X_0, hydrodynamic (suction included) minus inertial (eq 3.10).
+    pub residual_moment: f64,
+    /// Newton/Broyden iterations this step (0 when inactive).
+    pub iterations: u64,
+    /// Residual evaluations (panel solves) this step, finite differences included.
+    pub evaluations: u64,
+    /// Whether the recoil was solved this step (t >= t_r and recoil enabled).
+    pub active: bool,
+}
+
 /// Everything the solver says about one step; sinks pick what they write.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StepRecord {
     pub body: Body,
     pub wake: Wake,
     pub loads: Loads,
+    pub recoil: Recoil,
 }
 
 impl StepRecord {

@@ -25,6 +25,7 @@ pub fn replay(rec: &Recording, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<u6
             t if t == schemas::BODY.topic => parts.body = Some(serde_json::from_slice(data)?),
             t if t == schemas::WAKE.topic => parts.wake = Some(serde_json::from_slice(data)?),
             t if t == schemas::LOADS.topic => parts.loads = Some(serde_json::from_slice(data)?),
+            t if t == schemas::RECOIL.topic => parts.recoil = Some(serde_json::from_slice(data)?),
             _ => {}
         }
         Ok(())
@@ -52,6 +53,7 @@ struct Parts {
     body: Option<super::Body>,
     wake: Option<super::Wake>,
     loads: Option<super::Loads>,
+    recoil: Option<super::Recoil>,
 }
 
 fn emit(step: u64, p: Parts, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<()> {
@@ -60,6 +62,7 @@ fn emit(step: u64, p: Parts, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<()> 
         body: p.body.with_context(|| missing(schemas::BODY.topic))?,
         wake: p.wake.with_context(|| missing(schemas::WAKE.topic))?,
         loads: p.loads.with_context(|| missing(schemas::LOADS.topic))?,
+        recoil: p.recoil.with_context(|| missing(schemas::RECOIL.topic))?,
     };
     for s in sinks.iter_mut() {
         s.record(&record)?;

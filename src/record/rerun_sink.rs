@@ -33,6 +33,8 @@ pub mod entity {
     pub const PRESSURE_JUMP: &str = "distributions/dp";
     pub const CL: &str = "coefficients/cl";
     pub const CT: &str = "coefficients/ct";
+    pub const RECOIL_R: &str = "recoil/r_z";
+    pub const RECOIL_THETA: &str = "recoil/theta";
 }
 
 /// Streams step records to Rerun. A failing viewer never stops the run: the first error is
@@ -139,12 +141,14 @@ impl RerunSink {
         )?;
         rec.log(CL, &rerun::Scalars::new([ld.cl]))?;
         rec.log(CT, &rerun::Scalars::new([ld.ct]))?;
+        rec.log(RECOIL_R, &rerun::Scalars::new([r.recoil.r_z]))?;
+        rec.log(RECOIL_THETA, &rerun::Scalars::new([r.recoil.theta]))?;
         Ok(())
     }
 }
 
-/// Flow field on the left; the pressure jump along the body above the force coefficients on
-/// the right.
+/// Flow field on the left; on the right the pressure jump along the body, the force
+/// coefficients and the recoil parameters.
 fn layout() -> Blueprint {
     Blueprint::new(Horizontal::new([
         Spatial2DView::new("flow: body and wake (Z up)")
@@ -156,6 +160,9 @@ fn layout() -> Blueprint {
                 .into(),
             TimeSeriesView::new("force coefficients")
                 .with_origin("/coefficients")
+                .into(),
+            TimeSeriesView::new("recoil R, Theta")
+                .with_origin("/recoil")
                 .into(),
         ])
         .into(),

@@ -1,6 +1,6 @@
 //! JSON Schemas of the message types, one file per topic under `schemas/`.
 
-use super::messages::{Body, Loads, Wake};
+use super::messages::{Body, Loads, Recoil, Wake};
 use schemars::{JsonSchema, schema_for};
 use std::path::Path;
 
@@ -31,12 +31,19 @@ fn pretty<T: JsonSchema>() -> String {
     serde_json::to_string_pretty(&schema_for!(T)).expect("schemas serialise") + "\n"
 }
 
+pub const RECOIL: Topic = Topic {
+    topic: "/recoil",
+    schema_name: "undulate.Recoil",
+    file: "recoil.json",
+};
+
 /// Every topic with its generated schema text.
 pub fn all() -> Vec<(Topic, String)> {
     vec![
         (BODY, pretty::<Body>()),
         (WAKE, pretty::<Wake>()),
         (LOADS, pretty::<Loads>()),
+        (RECOIL, pretty::<Recoil>()),
     ]
 }
 
