@@ -71,6 +71,12 @@ enum Command {
     },
     /// Run the validation anchors and print reference, computed and error.
     Validate,
+    /// Time a case: per-step cost with and without recoil, and of the MCAP and Rerun sinks.
+    Bench {
+        case: String,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
 }
 
 /// Where to send a Rerun stream (any combination).
@@ -207,6 +213,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate => validate(),
+        Command::Bench { case, set } => bench(&case, &set),
     }
 }
 
@@ -374,4 +381,125 @@ fn validate() -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::FAILURE
     })
+}
+
+/// Wall time of every step of a run into `sinks`, and whether recoil was active.
+fn timed_run(case: &Case, mut sinks: Vec<Box<dyn Sink>>) -> anyhow::Result<Vec<(f64, bool, u64)>> {
+    let mut sim = Simulation::new(case).map_err(UsageError::from)?;
+    let mut out = Vec::with_capacity(sim.steps as usize);
+    let mut last = Instant::now();
+    sim.run(
+        &mut sinks,
+        |rec| {
+            let now = Instant::now();
+            out.push((
+                (now - last).as_secs_f64(),
+                rec.recoil.active,
+                rec.recoil.evaluations,
+            ));
+            last = now;
+        },
+        &AtomicBool::new(false),
+    )?;
+    Ok(out)
+}
+
+/// Times a case (repeats: the fastest of three runs of each kind, the machine being shared):
+/// per-step cost of recoil steps against the same steps without recoil, and the time the
+/// MCAP and Rerun sinks take in the solver's thread.
+fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
+    const REPEATS: usize = 3;
+    let case = Case::load(case_arg, set).map_err(UsageError::from)?;
+    let dir = std::env::temp_dir().join(format!("undulate-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let ms = |v: &[f64]| 1e3 * v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let best = |case: &Case| -> anyhow::Result<Vec<(f64, bool, u64)>> {
+        let mut runs = Vec::new();
+        for _ in 0..REPEATS {
+            runs.push(timed_run(case, Vec::new())?);
+        }
+        let total = |r: &Vec<(f64, bool, u64)>| r.iter().map(|s| s.0).sum::<f64>();
+        Ok(runs
+            .into_iter()
+            .min_by(|a, b| total(a).total_cmp(&total(b)))
+            .expect("REPEATS > 0"))
+    };
+    let bare = best(&case)?;
+    let active: Vec<bool> = bare.iter().map(|s| s.1).collect();
+    let all: Vec<f64> = bare.iter().map(|s| s.0).collect();
+    println!(
+        "{}: {} steps, {:.3} ms/step without sinks",
+        case.name,
+        bare.len(),
+        ms(&all)
+    );
+    if active.iter().any(|&a| a) {
+        let mut plain_case = case.clone();
+        plain_case.recoil.enabled = false;
+        let plain = best(&plain_case)?;
+        let pick = |run: &[(f64, bool, u64)]| -> Vec<f64> {
+            run.iter()
+                .zip(&active)
+                .filter(|(_, a)| **a)
+                .map(|(s, _)| s.0)
+                .collect()
+        };
+        let (recoil_ms, plain_ms) = (ms(&pick(&bare)), ms(&pick(&plain)));
+        let evals: Vec<f64> = bare.iter().filter(|s| s.1).map(|s| s.2 as f64).collect();
+        println!(
+            "recoil steps: {recoil_ms:.3} ms against {plain_ms:.3} ms for the same steps without recoil: {:.2} plain steps ({:.1} panel solves per step)",
+            recoil_ms / plain_ms,
+            evals.iter().sum::<f64>() / evals.len() as f64
+        );
+    }
+    let steps = bare.len() as f64;
+    let sink_ms = |sink: Box<dyn Sink>| -> anyhow::Result<f64> {
+        let spent = Arc::new(std::sync::Mutex::new(0.0));
+        let timed = TimedSink {
+            inner: sink,
+            spent: spent.clone(),
+        };
+        timed_run(&case, vec![Box::new(timed)])?;
+        Ok(1e3 * *spent.lock().expect("not poisoned") / steps)
+    };
+    let mcap = McapSink::create(&dir.join("bench.mcap"), &case.to_toml())?;
+    println!(
+        "MCAP sink: {:.3} ms/step in the solver's thread",
+        sink_ms(Box::new(mcap))?
+    );
+    #[cfg(feature = "rerun")]
+    {
+        use undulate::record::rerun_sink::{RerunSink, Target};
+        let rrd = RerunSink::new(&Target::Save(dir.join("bench.rrd")), &case.name)?;
+        println!(
+            "Rerun sink (.rrd): {:.3} ms/step in the solver's thread (encoding goes on in the SDK's threads)",
+            sink_ms(Box::new(rrd))?
+        );
+    }
+    std::fs::remove_dir_all(&dir)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A sink that adds up the time spent in another sink's calls.
+struct TimedSink {
+    inner: Box<dyn Sink>,
+    spent: Arc<std::sync::Mutex<f64>>,
+}
+
+impl TimedSink {
+    fn timed<T>(&mut self, f: impl FnOnce(&mut dyn Sink) -> T) -> T {
+        let start = Instant::now();
+        let out = f(self.inner.as_mut());
+        *self.spent.lock().expect("not poisoned") += start.elapsed().as_secs_f64();
+        out
+    }
+}
+
+impl Sink for TimedSink {
+    fn record(&mut self, step: &undulate::record::StepRecord) -> anyhow::Result<()> {
+        self.timed(|s| s.record(step))
+    }
+    fn finish(&mut self) -> anyhow::Result<()> {
+        self.timed(|s| s.finish())
+    }
 }

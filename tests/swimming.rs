@@ -1,0 +1,225 @@
+//! 2D swimming (thesis Chapter 3): the waving plate, the recoil correction and its anchors.
+
+use undulate::case::Case;
+use undulate::record::StepRecord;
+use undulate::sim::run_collect;
+
+fn run(name: &str, set: &[&str]) -> (Case, Vec<StepRecord>) {
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    let case = Case::load(name, &set).unwrap();
+    let recs = run_collect(&case).unwrap();
+    (case, recs)
+}
+
+fn steps_per_period(case: &Case) -> usize {
+    let (dt, _) = case.timing().unwrap();
+    (case.midline().period().unwrap() / dt).round() as usize
+}
+
+/// k = 0, beta = 1, alpha = 0 (and b = 0, where both descriptions pivot at the nose) turns
+/// the waving plate into the pitching and heaving plate; eq 3.2's e^{-i omega t} against eq
+/// 2.94's e^{+i omega t} flips the sign of B.
+#[test]
+fn waving_plate_with_k_zero_is_the_pitching_plate() {
+    let common = ["body.N=40", "time.steps_per_period=160", "time.periods=2"];
+    let mut wave = common.to_vec();
+    wave.extend([
+        "motion.kind=\"waving\"",
+        "motion.A=0.05",
+        "motion.B=0.1",
+        "motion.b=0.0",
+        "motion.k=0.0",
+        "motion.alpha=0.0",
+        "motion.beta=1.0",
+        "motion.omega=6.283185307179586",
+    ]);
+    let mut pitch = common.to_vec();
+    pitch.extend(["motion.B=-0.1", "motion.b=0.0"]);
+    let (_, a) = run("pitch-heave", &pitch);
+    let (_, b) = run("pitch-heave", &wave);
+    let peak = a.iter().map(|r| r.loads.cl.abs()).fold(0.0, f64::max);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(a, b)| (a.loads.cl - b.loads.cl).abs())
+        .fold(0.0, f64::max);
+    println!("largest C_L difference {worst:.3e} (peak C_L {peak:.3})");
+    assert!(worst < 1e-10 * peak);
+}
+
+/// After t_r the lateral-force and moment residuals (body inertia included) vanish to the
+/// solver's tolerance: below 1e-9 of the peak hydrodynamic force (moments on force x l).
+#[test]
+fn recoil_balances_force_and_moment() {
+    let (case, recs) = run("anguilliform-recoil", &[]);
+    let peak = recs
+        .iter()
+        .map(|r| r.loads.lift.hypot(r.loads.thrust))
+        .fold(0.0, f64::max);
+    let active: Vec<&StepRecord> = recs.iter().filter(|r| r.recoil.active).collect();
+    let t_r = case.recoil_start().unwrap();
+    assert!(!active.is_empty() && (active[0].t() - t_r).abs() < 1e-9);
+    let worst_z = active
+        .iter()
+        .map(|r| r.recoil.residual_z.abs())
+        .fold(0.0, f64::max);
+    let worst_m = active
+        .iter()
+        .map(|r| r.recoil.residual_moment.abs() / case.body.l)
+        .fold(0.0, f64::max);
+    let evals =
+        active.iter().map(|r| r.recoil.evaluations).sum::<u64>() as f64 / active.len() as f64;
+    println!(
+        "peak force {peak:.4}; worst residuals: Z {worst_z:.2e}, moment {worst_m:.2e}; {evals:.1} panel solves per recoil step"
+    );
+    assert!(worst_z < 1e-9 * peak && worst_m < 1e-9 * peak);
+    // Before t_r the motion is the prescribed one and the residuals are not small.
+    let before = recs.iter().filter(|r| !r.recoil.active);
+    assert!(
+        before
+            .map(|r| r.recoil.residual_z.abs())
+            .fold(0.0, f64::max)
+            > 1e-3 * peak
+    );
+}
+
+/// Fig. 3.9: once periodic, the pressure jump does not depend on when recoil was switched on.
+/// Not met: 8% of the peak at the leading panel, 1.3% along the body, five periods after t_r
+/// and still at eleven; a slow mean sideslip mode (mean Theta + mean R'/U) differs between
+/// the two runs by about 0.003 rad and does not decay (see the note on issue 3).
+#[test]
+#[ignore = "anchor not met: 8% of peak dp between t_r = 3T and 3.25T; see the note on issue 3"]
+fn switch_on_time_does_not_matter_once_periodic() {
+    let (case, a) = run("anguilliform-recoil", &["time.periods=8"]);
+    let (_, b) = run(
+        "anguilliform-recoil",
+        &["time.periods=8", "recoil.t_r_over_T=3.25"],
+    );
+    let per = steps_per_period(&case);
+    for back in [0, per / 3] {
+        let (ra, rb) = (&a[a.len() - 1 - back], &b[b.len() - 1 - back]);
+        let peak = ra.loads.dp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = ra
+            .loads
+            .dp
+            .iter()
+            .zip(&rb.loads.dp)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "t = {:.3}: max dp difference / peak = {:.2e}",
+            ra.t(),
+            diff / peak
+        );
+        assert!(diff < 0.01 * peak);
+    }
+}
+
+/// Amplitude of each node's lateral excursion over the last period, measured across the mean
+/// swimming direction in the frame moving with the body's mean velocity (Fig. 3.10).
+fn envelope(recs: &[StepRecord]) -> Vec<f64> {
+    let n = recs[0].body.x.len();
+    let centroid = |r: &StepRecord| {
+        let c = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        (c(&r.body.x), c(&r.body.z))
+    };
+    let (first, last) = (centroid(&recs[0]), centroid(&recs[recs.len() - 1]));
+    let span = recs[recs.len() - 1].t() - recs[0].t();
+    let v = ((last.0 - first.0) / span, (last.1 - first.1) / span);
+    let speed = v.0.hypot(v.1);
+    let normal = (-v.1 / speed, v.0 / speed);
+    (0..n)
+        .map(|i| {
+            let zeta = recs.iter().map(|r| {
+                let dt = r.t() - recs[0].t();
+                (r.body.x[i] - v.0 * dt) * normal.0 + (r.body.z[i] - v.1 * dt) * normal.1
+            });
+            let (lo, hi) = zeta.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), z| {
+                (lo.min(z), hi.max(z))
+            });
+            0.5 * (hi - lo)
+        })
+        .collect()
+}
+
+/// Section 3.5: with recoil the envelope's minimum moves from the nose to behind it, and the
+/// thrust history repeats to 1% between periods 6 and 7. The periodicity is not met yet
+/// (1.4%, the slow sideslip mode of the switch-on test).
+#[test]
+#[ignore = "thrust periodicity anchor not met (1.4% between periods 6 and 7); see issue 3"]
+fn saithe_recoil_thrust_is_periodic() {
+    let (case, recs) = run("saithe-2d", &[]);
+    let per = steps_per_period(&case);
+    let thrust: Vec<f64> = recs.iter().map(|r| r.loads.thrust).collect();
+    let (p6, p7) = (&thrust[5 * per..6 * per], &thrust[6 * per..7 * per]);
+    let peak = p7.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let diff = p6
+        .iter()
+        .zip(p7)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "thrust, period 7 against period 6: max difference / peak = {:.2e}",
+        diff / peak
+    );
+    assert!(diff < 0.01 * peak);
+}
+
+/// Section 3.5 (Fig. 3.10): with recoil the envelope's minimum moves from the nose to behind
+/// it.
+#[test]
+fn saithe_recoil_moves_the_envelope_minimum() {
+    let (case, recs) = run("saithe-2d", &["time.periods=4"]);
+    let (_, plain) = run("saithe-2d", &["recoil.enabled=false", "time.periods=2"]);
+    let per = steps_per_period(&case);
+    let s = &recs[0].body.s;
+    let argmin = |e: &[f64]| (0..e.len()).min_by(|&a, &b| e[a].total_cmp(&e[b])).unwrap();
+    let (with, without) = (
+        envelope(&recs[recs.len() - per..]),
+        envelope(&plain[plain.len() - per..]),
+    );
+    let (i_with, i_without) = (argmin(&with), argmin(&without));
+    println!(
+        "envelope minimum: s = {:.3} (amplitude {:.4}) with recoil, s = {:.3} ({:.4}) without; nose {:.4}, tail {:.4}",
+        s[i_with],
+        with[i_with],
+        s[i_without],
+        without[i_without],
+        with[0],
+        with[with.len() - 1]
+    );
+    assert_eq!(i_without, 0);
+    assert!(s[i_with] > 0.05 && with[i_with] < with[0]);
+}
+
+fn mean_thrust(set: &[&str]) -> f64 {
+    let (case, recs) = run("waving-small", set);
+    let per = steps_per_period(&case);
+    recs[recs.len() - per..]
+        .iter()
+        .map(|r| r.loads.ct)
+        .sum::<f64>()
+        / per as f64
+}
+
+/// Section 3.4, Fig. 3.5: the small-amplitude waving plate's mean thrust converges as N and
+/// T/dt grow (successive differences shrink).
+#[test]
+fn waving_plate_mean_thrust_converges() {
+    let by_n: Vec<f64> = [50, 100, 200]
+        .iter()
+        .map(|n| mean_thrust(&[&format!("body.N={n}")]))
+        .collect();
+    let by_dt: Vec<f64> = [100, 200, 400]
+        .iter()
+        .map(|k| mean_thrust(&[&format!("time.steps_per_period={k}")]))
+        .collect();
+    println!("mean C_T, N = 50, 100, 200 (T/dt = 200): {by_n:.6?}");
+    println!("mean C_T, T/dt = 100, 200, 400 (N = 100): {by_dt:.6?}");
+    for c in [&by_n, &by_dt] {
+        assert!(
+            (c[2] - c[1]).abs() < (c[1] - c[0]).abs(),
+            "not converging: {c:?}"
+        );
+    }
+}
