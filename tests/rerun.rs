@@ -138,6 +138,56 @@ fn replay_of_the_mcap_equals_the_live_rrd() {
     assert_eq!(a["digest"], b["digest"]);
 }
 
+/// The viewer binary that rerun-sdk ships (the `rerun` on PATH is a Python launcher that
+/// runs it as a child, which a signal to the launcher would leave running).
+fn viewer_binary() -> Option<String> {
+    let o = Command::new("python3")
+        .args([
+            "-c",
+            "import os, rerun_cli; print(os.path.join(os.path.dirname(rerun_cli.__file__), 'rerun'))",
+        ])
+        .output()
+        .ok()?;
+    let path = String::from_utf8(o.stdout).ok()?.trim().to_string();
+    let found = o.status.success() && Path::new(&path).exists();
+    if !found {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install rerun-sdk (.ci/run)"
+        );
+        eprintln!("SKIPPED: the rerun viewer is not installed (pip install rerun-sdk==0.36.3)");
+    }
+    found.then_some(path)
+}
+
+/// Starts `rerun --save OUT --port P` headless and waits until it listens.
+fn headless_viewer(binary: &str, out: &Path, port: u16) -> std::process::Child {
+    let mut child = Command::new(binary)
+        .args(["--save", out.to_str().unwrap(), "--port", &port.to_string()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        if Instant::now() > deadline {
+            child.kill().ok();
+            panic!("rerun did not start listening");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    child
+}
+
+/// Sends `signal` to the viewer and waits for it.
+fn stop_viewer(mut viewer: std::process::Child, signal: &str) {
+    Command::new("kill")
+        .args([signal, &viewer.id().to_string()])
+        .status()
+        .unwrap();
+    viewer.wait().unwrap();
+}
+
 fn free_port() -> u16 {
     TcpListener::bind("127.0.0.1:0")
         .unwrap()
@@ -148,28 +198,13 @@ fn free_port() -> u16 {
 
 #[test]
 fn streams_to_a_headless_viewer() {
-    if !have_rerun_sdk() || !have("rerun", &["--version"], "the rerun viewer (rerun-sdk)") {
+    let Some(binary) = viewer_binary().filter(|_| have_rerun_sdk()) else {
         return;
-    }
+    };
     let dir = tempfile::tempdir().unwrap();
     let (saved, direct) = (dir.path().join("saved.rrd"), dir.path().join("direct.rrd"));
     let port = free_port();
-    let mut viewer = Command::new("rerun")
-        .args([
-            "--save",
-            saved.to_str().unwrap(),
-            "--port",
-            &port.to_string(),
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(30);
-    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(Instant::now() < deadline, "rerun did not start listening");
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let viewer = headless_viewer(&binary, &saved, port);
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     let mut args = SHORT.to_vec();
     args.extend([
@@ -183,11 +218,7 @@ fn streams_to_a_headless_viewer() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The viewer writes as it receives; give it a moment, then stop it as Ctrl-C would.
     std::thread::sleep(Duration::from_secs(1));
-    Command::new("kill")
-        .args(["-INT", &viewer.id().to_string()])
-        .status()
-        .unwrap();
-    viewer.wait().unwrap();
+    stop_viewer(viewer, "-INT");
     assert_eq!(rrd_report(&saved)["digest"], rrd_report(&direct)["digest"]);
 }
 
@@ -209,26 +240,13 @@ fn unreachable_viewer_warns_and_the_run_completes() {
 /// A viewer killed mid-run: the run completes, says so once, and the MCAP is complete.
 #[test]
 fn viewer_closed_mid_run_does_not_stop_the_run() {
-    if !have("rerun", &["--version"], "the rerun viewer (rerun-sdk)") {
+    let Some(binary) = viewer_binary() else {
         return;
-    }
+    };
     let dir = tempfile::tempdir().unwrap();
     let mcap = dir.path().join("c.mcap");
     let port = free_port();
-    let mut viewer = Command::new("rerun")
-        .args([
-            "--save",
-            dir.path().join("v.rrd").to_str().unwrap(),
-            "--port",
-            &port.to_string(),
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let viewer = headless_viewer(&binary, &dir.path().join("v.rrd"), port);
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     let run = Command::new(env!("CARGO_BIN_EXE_undulate"))
         .args([
@@ -244,8 +262,7 @@ fn viewer_closed_mid_run_does_not_stop_the_run() {
         .spawn()
         .unwrap();
     std::thread::sleep(Duration::from_millis(500));
-    viewer.kill().unwrap();
-    viewer.wait().unwrap();
+    stop_viewer(viewer, "-KILL");
     let o = run.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
