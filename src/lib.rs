@@ -11,6 +11,7 @@ pub mod kinematics;
 pub mod recoil;
 pub mod record;
 pub mod sim;
+pub mod spline;
 pub mod validate;
 
 /// A point or vector in the X-Z plane (X streamwise, Z lateral).

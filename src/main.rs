@@ -251,12 +251,18 @@ fn run(
         ProgressStyle::with_template("{bar:40} {pos}/{len} steps, t = {msg} [{elapsed} < {eta}]")
             .expect("valid template"),
     );
-    let mut history: Vec<(f64, f64, f64)> = Vec::with_capacity(sim.steps as usize);
+    let mut history: Vec<Summary> = Vec::with_capacity(sim.steps as usize);
     let started = Instant::now();
     let outcome = sim.run(
         &mut sinks,
         |rec| {
-            history.push((rec.t(), rec.loads.cl, rec.loads.ct));
+            history.push(Summary {
+                cl: rec.loads.cl,
+                ct: rec.loads.ct,
+                r_z: rec.recoil.r_z,
+                theta: rec.recoil.theta,
+                solves: rec.recoil.active.then_some(rec.recoil.evaluations),
+            });
             bar.inc(1);
             bar.set_message(format!("{:.3}", rec.t()));
         },
@@ -278,8 +284,16 @@ fn run(
         .map(|p| (p / sim.dt).round() as usize)
         .filter(|&n| n > 0 && n <= history.len());
     let window = &history[history.len() - per.unwrap_or(history.len())..];
-    let mean = |f: fn(&(f64, f64, f64)) -> f64| {
-        window.iter().map(f).sum::<f64>() / window.len().max(1) as f64
+    let mean =
+        |f: fn(&Summary) -> f64| window.iter().map(f).sum::<f64>() / window.len().max(1) as f64;
+    let range = |f: fn(&Summary) -> f64| {
+        let (lo, hi) = window
+            .iter()
+            .map(f)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+        0.5 * (hi - lo)
     };
     let steps = history.len();
     let written = if no_mcap {
@@ -298,9 +312,23 @@ fn run(
         "{}: {steps} steps in {wall:.2} s ({:.2} ms/step); mean C_T = {:.6}, mean C_L = {:.6} over {over}; {written}",
         case.name,
         1e3 * wall / steps.max(1) as f64,
-        mean(|h| h.2),
-        mean(|h| h.1),
+        mean(|h| h.ct),
+        mean(|h| h.cl),
     );
+    let solves: Vec<f64> = history
+        .iter()
+        .filter_map(|h| h.solves)
+        .map(|n| n as f64)
+        .collect();
+    if !solves.is_empty() {
+        println!(
+            "recoil: amplitude over {over} R = {:.5}, Theta = {:.5} rad; {} steps with recoil at {:.1} panel solves each (a plain step is 1; `undulate bench` times it)",
+            range(|h| h.r_z),
+            range(|h| h.theta),
+            solves.len(),
+            solves.iter().sum::<f64>() / solves.len() as f64
+        );
+    }
     Ok(match outcome {
         RunOutcome::Completed { .. } => ExitCode::SUCCESS,
         RunOutcome::Interrupted { steps } => {
@@ -381,6 +409,16 @@ fn validate() -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::FAILURE
     })
+}
+
+/// What `run` keeps of each step for its summary.
+struct Summary {
+    cl: f64,
+    ct: f64,
+    r_z: f64,
+    theta: f64,
+    /// Panel solves of the step when recoil was active.
+    solves: Option<u64>,
 }
 
 /// Wall time of every step of a run into `sinks`, and whether recoil was active.

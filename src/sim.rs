@@ -151,6 +151,8 @@ pub struct Simulation {
     history: RunningSumHistory,
     recoil: RecoilHistory,
     recoil_start: Option<f64>,
+    /// Mass of each panel, m_b at its midpoint times its length.
+    panel_mass: Vec<f64>,
 }
 
 fn running_sum(gamma: &[f64]) -> Vec<f64> {
@@ -172,7 +174,11 @@ impl Simulation {
     pub fn new(case: &Case) -> Result<Self, crate::case::CaseError> {
         let (dt, steps) = case.timing()?;
         let panels = Panels::new(case.body.n, case.body.panelling, case.body.l);
+        let panel_mass = (0..panels.n())
+            .map(|j| case.mass_per_length(panels.s_at(j, 0.5)) * panels.ds(j))
+            .collect();
         Ok(Simulation {
+            panel_mass,
             midline: case.midline(),
             sample_s: panels.sample_points(),
             panels,
@@ -246,12 +252,10 @@ impl Simulation {
     }
 
     /// Body inertia: integrals of m_b X'' and (X - X_0) ^ m_b X'' by the midpoint rule on the
-    /// panels, uniform m_b = M_b / l (eqs 3.8, 3.10).
+    /// panels (eqs 3.8, 3.10).
     fn inertia(&self, geom: &BodyGeometry, origin: Vec2) -> [f64; 3] {
-        let m_b = self.case.body.mass / self.case.body.l;
         let mut out = [0.0; 3];
-        for (j, p) in geom.midpoints.iter().enumerate() {
-            let dm = m_b * self.panels.ds(j);
+        for (p, &dm) in geom.midpoints.iter().zip(&self.panel_mass) {
             out[0] += dm * p.acc.x;
             out[1] += dm * p.acc.y;
             out[2] += dm * wedge(p.pos - origin, p.acc);

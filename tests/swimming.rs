@@ -223,3 +223,69 @@ fn waving_plate_mean_thrust_converges() {
         );
     }
 }
+
+/// Measured kinematics: the saithe wave given as amplitude and phase tables (21 points)
+/// gives the analytic wave's lift history back, and a tabulated uniform mass distribution
+/// gives the uniform M_b's recoil.
+#[test]
+fn tabulated_wave_and_mass_reproduce_the_analytic_ones() {
+    use std::f64::consts::PI;
+    let s: Vec<f64> = (0..=20).map(|i| i as f64 / 20.0).collect();
+    // Eq 3.2 with A = 0.05, B = 0.12, b = 0: E(s) = (0.05 - 0.12 i s) e^{2 pi i s}.
+    let amplitude: Vec<f64> = s.iter().map(|s| 0.05f64.hypot(0.12 * s)).collect();
+    let phase: Vec<f64> = s
+        .iter()
+        .map(|s| 2.0 * PI * s - (0.12 * s).atan2(0.05))
+        .collect();
+    let list = |v: &[f64]| {
+        format!(
+            "[{}]",
+            v.iter()
+                .map(|x| format!("{x:e}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        )
+    };
+    let common = ["time.periods=2", "body.N=60", "recoil.t_r_over_T=1.0"];
+    // The saithe case with its [motion] replaced by the table, its mass by a uniform table.
+    let base = undulate::case::builtin("saithe-2d").unwrap();
+    let (start, end) = (base.find("[motion]").unwrap(), base.find("[time]").unwrap());
+    let text = format!(
+        "{}[motion]\nkind = \"waving-table\"\nomega = 7.853981633974483\ns = {}\namplitude = {}\nphase = {}\n\n{}",
+        &base[..start].replace(
+            "M_b = 0.065",
+            "mass_table = { s = [0.0, 1.0], m_b = [0.065, 0.065] }"
+        ),
+        list(&s),
+        list(&amplitude),
+        list(&phase),
+        &base[end..]
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("table.toml");
+    std::fs::write(&file, text).unwrap();
+    let set: Vec<String> = common.iter().map(|s| s.to_string()).collect();
+    let case = Case::load(file.to_str().unwrap(), &set).unwrap();
+    assert!(case.body.mass_table.is_some());
+    let tab = run_collect(&case).unwrap();
+    let (_, analytic) = run("saithe-2d", &common);
+    let peak = analytic
+        .iter()
+        .map(|r| r.loads.lift.abs())
+        .fold(0.0, f64::max);
+    let worst = tab
+        .iter()
+        .zip(&analytic)
+        .map(|(a, b)| (a.loads.lift - b.loads.lift).abs())
+        .fold(0.0, f64::max);
+    let worst_r = tab
+        .iter()
+        .zip(&analytic)
+        .map(|(a, b)| (a.recoil.r_z - b.recoil.r_z).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "tabulated against analytic: lift {:.2e} of peak, R {worst_r:.2e}",
+        worst / peak
+    );
+    assert!(worst < 1e-3 * peak && worst_r < 1e-4);
+}

@@ -7,7 +7,8 @@ pub use builtin::{BUILTIN, builtin};
 
 use crate::flow::kernel::{CoreModel, Kernel};
 use crate::flow::panel2d::Panelling;
-use crate::kinematics::{Chopra, Midline, PitchHeave, Translation, TravellingWave};
+use crate::kinematics::{Chopra, Envelope, Midline, PitchHeave, Translation, TravellingWave};
+use crate::spline::Spline;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::path::Path;
@@ -54,6 +55,18 @@ pub struct BodySection {
     /// Body mass per unit span M_b (eq 3.1), uniformly distributed; 0 for a massless plate.
     #[serde(rename = "M_b", default)]
     pub mass: f64,
+    /// A tabulated mass distribution m_b(s) instead of the uniform M_b / l.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub mass_table: Option<MassTable>,
+}
+
+/// Mass per unit length m_b at arc lengths s covering [0, l], interpolated by a natural
+/// cubic spline; M_b is its integral.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MassTable {
+    pub s: Vec<f64>,
+    pub m_b: Vec<f64>,
 }
 
 /// The prescribed motion. `U` is the swimming speed (in -X).
@@ -104,6 +117,17 @@ pub enum Motion {
         omega: f64,
         #[serde(default)]
         xi: f64,
+    },
+    /// A travelling wave from measured kinematics: h_z = a(s) cos(phi(s) - omega t), the
+    /// amplitude a and phase phi (radians) tabulated at arc lengths s covering [0, l] and
+    /// interpolated by natural cubic splines; inextensible as `waving`.
+    WavingTable {
+        #[serde(rename = "U", default = "one")]
+        speed: f64,
+        omega: f64,
+        s: Vec<f64>,
+        amplitude: Vec<f64>,
+        phase: Vec<f64>,
     },
     /// Chopra's large-amplitude heave, small angle of attack (eqs 2.111-2.115).
     Chopra {
@@ -271,8 +295,61 @@ impl Case {
         }
         positive("body.l", b.l)?;
         non_negative("body.M_b", b.mass)?;
-        match self.motion {
-            Motion::Steady { speed, alpha } | Motion::Impulsive { speed, alpha } => {
+        if let Some(table) = &b.mass_table {
+            let spline_ok = table.m_b.len() == table.s.len()
+                && Spline::new(&table.s, &table.m_b).is_some()
+                && table.m_b.iter().all(|&m| m >= 0.0);
+            if !spline_ok {
+                return Err(bad(
+                    "body.mass_table",
+                    format!("s = {:?}, m_b = {:?}", table.s, table.m_b),
+                    "strictly increasing s with as many finite m_b >= 0",
+                ));
+            }
+            if table.s[0] > 0.0 || table.s[table.s.len() - 1] < b.l {
+                return Err(bad(
+                    "body.mass_table.s",
+                    format!("{:?}", table.s),
+                    "covering [0, l]",
+                ));
+            }
+            if b.mass != 0.0 {
+                return Err(CaseError(
+                    "body: give M_b (uniform) or mass_table, not both".into(),
+                ));
+            }
+        }
+        match &self.motion {
+            &Motion::WavingTable {
+                speed,
+                omega,
+                ref s,
+                ref amplitude,
+                ref phase,
+            } => {
+                positive("motion.U", speed)?;
+                positive("motion.omega", omega)?;
+                for (field, column) in [("motion.amplitude", amplitude), ("motion.phase", phase)] {
+                    if column.len() != s.len() {
+                        return Err(bad(
+                            field,
+                            format!("{} values", column.len()),
+                            &format!("as many values as motion.s ({})", s.len()),
+                        ));
+                    }
+                    if Spline::new(s, column).is_none() {
+                        return Err(bad(
+                            "motion.s",
+                            format!("{s:?}"),
+                            "at least 2 finite, strictly increasing arc lengths with finite values",
+                        ));
+                    }
+                }
+                if s[0] > 0.0 || s[s.len() - 1] < b.l {
+                    return Err(bad("motion.s", format!("{s:?}"), "a table covering [0, l]"));
+                }
+            }
+            &Motion::Steady { speed, alpha } | &Motion::Impulsive { speed, alpha } => {
                 positive("motion.U", speed)?;
                 in_range(
                     "motion.alpha",
@@ -282,7 +359,7 @@ impl Case {
                     "in (-pi/2, pi/2)",
                 )?;
             }
-            Motion::PitchHeave {
+            &Motion::PitchHeave {
                 speed,
                 heave,
                 pitch,
@@ -295,7 +372,7 @@ impl Case {
                 finite("motion.b", axis)?;
                 positive("motion.omega", omega)?;
             }
-            Motion::Waving {
+            &Motion::Waving {
                 speed,
                 a,
                 alpha,
@@ -322,7 +399,7 @@ impl Case {
                 }
                 positive("motion.omega", omega)?;
             }
-            Motion::Chopra {
+            &Motion::Chopra {
                 speed,
                 h,
                 alpha_0,
@@ -423,6 +500,7 @@ impl Case {
             | Motion::Impulsive { speed, .. }
             | Motion::PitchHeave { speed, .. }
             | Motion::Waving { speed, .. }
+            | Motion::WavingTable { speed, .. }
             | Motion::Chopra { speed, .. } => speed,
         }
     }
@@ -464,14 +542,30 @@ impl Case {
                 ..
             } => Box::new(TravellingWave {
                 length: l,
-                a,
-                alpha,
-                b_amp,
-                beta,
-                b,
-                k,
                 omega,
-                xi,
+                envelope: Envelope::Analytic {
+                    a,
+                    alpha,
+                    b_amp,
+                    beta,
+                    b,
+                    k,
+                    xi,
+                },
+            }),
+            Motion::WavingTable {
+                omega,
+                ref s,
+                ref amplitude,
+                ref phase,
+                ..
+            } => Box::new(TravellingWave {
+                length: l,
+                omega,
+                envelope: Envelope::Table {
+                    amplitude: Spline::new(s, amplitude).expect("validated"),
+                    phase: Spline::new(s, phase).expect("validated"),
+                },
             }),
             Motion::Chopra {
                 speed,
@@ -485,6 +579,14 @@ impl Case {
                 alpha_0,
                 omega,
             }),
+        }
+    }
+
+    /// Mass per unit length m_b(s) (eq 3.1): the table's, or uniform M_b / l.
+    pub fn mass_per_length(&self, s: f64) -> f64 {
+        match &self.body.mass_table {
+            Some(t) => Spline::new(&t.s, &t.m_b).expect("validated").eval(s).0,
+            None => self.body.mass / self.body.l,
         }
     }
 

@@ -9,7 +9,7 @@ mod plate;
 mod wave;
 
 pub use plate::{Chopra, PitchHeave, Translation};
-pub use wave::TravellingWave;
+pub use wave::{Envelope, TravellingWave};
 
 use crate::Vec2;
 

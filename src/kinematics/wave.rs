@@ -2,21 +2,62 @@
 
 use super::{Midline, PointMotion};
 use crate::Vec2;
+use crate::spline::Spline;
 use nalgebra::Complex;
 use std::f64::consts::PI;
 
-/// h_z(s, t) = Re([A e^{alpha s} - iB(s^beta - b)] e^{i(ks - omega t + xi)}) (eq 3.2).
+/// The spatial factor E(s) of a travelling wave h_z(s, t) = Re(E(s) e^{-i omega t}).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Envelope {
+    /// Eq 3.2: E(s) = [A e^{alpha s} - iB(s^beta - b)] e^{i(ks + xi)}.
+    Analytic {
+        a: f64,
+        alpha: f64,
+        b_amp: f64,
+        beta: f64,
+        b: f64,
+        k: f64,
+        xi: f64,
+    },
+    /// Measured kinematics: amplitude a(s) and phase phi(s) interpolated from tables,
+    /// E(s) = a(s) e^{i phi(s)}, so h_z = a(s) cos(phi(s) - omega t).
+    Table { amplitude: Spline, phase: Spline },
+}
+
+impl Envelope {
+    /// E(s) and dE/ds.
+    fn at(&self, s: f64) -> (Complex<f64>, Complex<f64>) {
+        let i = Complex::<f64>::i();
+        match self {
+            Envelope::Analytic {
+                a,
+                alpha,
+                b_amp,
+                beta,
+                b,
+                k,
+                xi,
+            } => {
+                let env = a * (alpha * s).exp() - i * b_amp * (s.powf(*beta) - b);
+                let env_s = a * alpha * (alpha * s).exp() - i * b_amp * beta * s.powf(beta - 1.0);
+                let phase = Complex::from_polar(1.0, k * s + xi);
+                (env * phase, (env_s + i * k * env) * phase)
+            }
+            Envelope::Table { amplitude, phase } => {
+                let ((a, a_s), (p, p_s)) = (amplitude.eval(s), phase.eval(s));
+                let e = Complex::from_polar(1.0, p);
+                (a * e, (a_s + i * a * p_s) * e)
+            }
+        }
+    }
+}
+
+/// A travelling wave on an inextensible waving plate (eqs 3.2-3.6).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TravellingWave {
     pub length: f64,
-    pub a: f64,
-    pub alpha: f64,
-    pub b_amp: f64,
-    pub beta: f64,
-    pub b: f64,
-    pub k: f64,
     pub omega: f64,
-    pub xi: f64,
+    pub envelope: Envelope,
 }
 
 /// Lateral displacement and the derivatives the midline needs, at one (s, t).
@@ -30,13 +71,10 @@ struct Lateral {
 
 impl TravellingWave {
     fn lateral(&self, s: f64, t: f64) -> Lateral {
-        let i = Complex::<f64>::i();
-        let env = self.a * (self.alpha * s).exp() - i * self.b_amp * (s.powf(self.beta) - self.b);
-        let env_s = self.a * self.alpha * (self.alpha * s).exp()
-            - i * self.b_amp * self.beta * s.powf(self.beta - 1.0);
-        let phase = Complex::from_polar(1.0, self.k * s - self.omega * t + self.xi);
-        let (z, z_s) = (env * phase, (env_s + i * self.k * env) * phase);
-        let dt = -i * self.omega;
+        let (e, e_s) = self.envelope.at(s);
+        let time = Complex::from_polar(1.0, -self.omega * t);
+        let (z, z_s) = (e * time, e_s * time);
+        let dt = -Complex::<f64>::i() * self.omega;
         Lateral {
             h: [z.re, (dt * z).re, (dt * dt * z).re],
             h_s: [z_s.re, (dt * z_s).re, (dt * dt * z_s).re],
@@ -124,15 +162,51 @@ mod tests {
     pub fn saithe() -> TravellingWave {
         TravellingWave {
             length: 1.0,
-            a: 0.05,
-            alpha: 0.0,
-            b_amp: 0.12,
-            beta: 1.0,
-            b: 0.0,
-            k: 2.0 * PI,
             omega: 2.5 * PI,
-            xi: 0.0,
+            envelope: Envelope::Analytic {
+                a: 0.05,
+                alpha: 0.0,
+                b_amp: 0.12,
+                beta: 1.0,
+                b: 0.0,
+                k: 2.0 * PI,
+                xi: 0.0,
+            },
         }
+    }
+
+    /// A table of the saithe wave's amplitude and phase gives back the analytic midline.
+    #[test]
+    fn tabulated_wave_reproduces_the_analytic_one() {
+        let m = saithe();
+        let s: Vec<f64> = (0..=40).map(|i| i as f64 / 40.0).collect();
+        let e: Vec<Complex<f64>> = s.iter().map(|&s| m.envelope.at(s).0).collect();
+        let mut phase: Vec<f64> = e.iter().map(|e| e.arg()).collect();
+        for j in 1..phase.len() {
+            while phase[j] < phase[j - 1] - PI {
+                phase[j] += 2.0 * PI;
+            }
+            while phase[j] > phase[j - 1] + PI {
+                phase[j] -= 2.0 * PI;
+            }
+        }
+        let amplitude: Vec<f64> = e.iter().map(|e| e.norm()).collect();
+        let table = TravellingWave {
+            length: 1.0,
+            omega: m.omega,
+            envelope: Envelope::Table {
+                amplitude: Spline::new(&s, &amplitude).unwrap(),
+                phase: Spline::new(&s, &phase).unwrap(),
+            },
+        };
+        let probe: Vec<f64> = (0..=100).map(|i| i as f64 / 100.0).collect();
+        let (a, b) = (m.sample(&probe, 0.3), table.sample(&probe, 0.3));
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(a, b)| (a.pos - b.pos).norm().max((a.vel - b.vel).norm() / m.omega))
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-5, "{worst}");
     }
 
     /// Polyline length with Richardson extrapolation (error O(h^4)).

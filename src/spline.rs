@@ -1,0 +1,94 @@
+//! Natural cubic splines through tabulated data (tabulated kinematics, mass distributions).
+
+/// A natural cubic spline y(x) through (x_i, y_i), x increasing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spline {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    /// Second derivatives at the knots (zero at both ends).
+    m: Vec<f64>,
+}
+
+impl Spline {
+    /// The spline through the points; `None` unless there are at least two points with
+    /// strictly increasing finite x and finite y.
+    pub fn new(x: &[f64], y: &[f64]) -> Option<Self> {
+        let n = x.len();
+        let ok = n >= 2
+            && y.len() == n
+            && x.iter().chain(y).all(|v| v.is_finite())
+            && x.windows(2).all(|w| w[1] > w[0]);
+        if !ok {
+            return None;
+        }
+        // Tridiagonal system for the interior second derivatives (Thomas algorithm).
+        let mut m = vec![0.0; n];
+        if n > 2 {
+            let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+            let (mut diag, mut rhs) = (vec![0.0; n], vec![0.0; n]);
+            for i in 1..n - 1 {
+                diag[i] = 2.0 * (h[i - 1] + h[i]);
+                rhs[i] = 6.0 * ((y[i + 1] - y[i]) / h[i] - (y[i] - y[i - 1]) / h[i - 1]);
+            }
+            for i in 2..n - 1 {
+                let f = h[i - 1] / diag[i - 1];
+                diag[i] -= f * h[i - 1];
+                rhs[i] -= f * rhs[i - 1];
+            }
+            for i in (1..n - 1).rev() {
+                m[i] = (rhs[i] - h[i] * m[i + 1]) / diag[i];
+            }
+        }
+        Some(Spline {
+            x: x.to_vec(),
+            y: y.to_vec(),
+            m,
+        })
+    }
+
+    /// Value and first derivative at `at` (extrapolated by the end cubics outside the table).
+    pub fn eval(&self, at: f64) -> (f64, f64) {
+        let i = self
+            .x
+            .partition_point(|&v| v <= at)
+            .clamp(1, self.x.len() - 1)
+            - 1;
+        let (x0, x1) = (self.x[i], self.x[i + 1]);
+        let h = x1 - x0;
+        let (a, b) = ((x1 - at) / h, (at - x0) / h);
+        let (m0, m1) = (self.m[i], self.m[i + 1]);
+        let value = a * self.y[i]
+            + b * self.y[i + 1]
+            + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
+        let slope = (self.y[i + 1] - self.y[i]) / h
+            + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * h / 6.0;
+        (value, slope)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolates_smooth_data_to_fourth_order() {
+        let err = |n: usize| {
+            let x: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
+            let y: Vec<f64> = x.iter().map(|v| (3.0 * v).sin()).collect();
+            let s = Spline::new(&x, &y).unwrap();
+            (0..200)
+                .map(|k| 0.2 + 0.6 * k as f64 / 199.0)
+                .map(|v| {
+                    let (f, d) = s.eval(v);
+                    ((f - (3.0 * v).sin()).abs()).max((d - 3.0 * (3.0 * v).cos()).abs() / 10.0)
+                })
+                .fold(0.0, f64::max)
+        };
+        let (e1, e2) = (err(20), err(40));
+        assert!(e1 < 1e-4 && e2 < e1 / 6.0, "{e1} {e2}");
+        // Through the knots exactly, linear data exactly.
+        let s = Spline::new(&[0.0, 1.0, 3.0], &[1.0, 2.0, 4.0]).unwrap();
+        assert!((s.eval(2.0).0 - 3.0).abs() < 1e-14 && (s.eval(2.0).1 - 1.0).abs() < 1e-14);
+        assert!(Spline::new(&[0.0, 0.0], &[1.0, 2.0]).is_none());
+    }
+}
