@@ -100,13 +100,13 @@ impl RerunSink {
         rec.log(BODY, &rerun::LineStrips2D::new([up(&b.x, &b.z)]))?;
         rec.log(
             COLLOCATION,
-            &rerun::Points2D::new(up(&b.xc, &b.zc)).with_radii([0.004]),
+            &rerun::Points2D::new(up(&b.xc, &b.zc)).with_radii([0.002]),
         )?;
         let l = b.s.last().copied().unwrap_or(1.0);
         let normals: Vec<[f32; 2]> =
             b.nx.iter()
                 .zip(&b.nz)
-                .map(|(&nx, &nz)| [(0.05 * l * nx) as f32, (-0.05 * l * nz) as f32])
+                .map(|(&nx, &nz)| [(0.02 * l * nx) as f32, (-0.02 * l * nz) as f32])
                 .collect();
         rec.log(
             NORMALS,
