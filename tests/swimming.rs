@@ -84,11 +84,9 @@ fn recoil_balances_force_and_moment() {
 }
 
 /// Fig. 3.9: once periodic, the pressure jump does not depend on when recoil was switched on.
-/// Not met: 8% of the peak at the leading panel, 1.3% along the body, five periods after t_r
-/// and still at eleven; a slow mean sideslip mode (mean Theta + mean R'/U) differs between
-/// the two runs by about 0.003 rad and does not decay (see the note on issue 3).
+/// (With moments about the thesis' fixed X_0 = (-Ut, 0) it did, by 8% of the peak: the
+/// drifting body's unbalanced streamwise force had a moment about X_0.)
 #[test]
-#[ignore = "anchor not met: 8% of peak dp between t_r = 3T and 3.25T; see the note on issue 3"]
 fn switch_on_time_does_not_matter_once_periodic() {
     let (case, a) = run("anguilliform-recoil", &["time.periods=8"]);
     let (_, b) = run(
@@ -142,11 +140,8 @@ fn envelope(recs: &[StepRecord]) -> Vec<f64> {
         .collect()
 }
 
-/// Section 3.5: with recoil the envelope's minimum moves from the nose to behind it, and the
-/// thrust history repeats to 1% between periods 6 and 7. The periodicity is not met yet
-/// (1.4%, the slow sideslip mode of the switch-on test).
+/// Section 3.5: with recoil the thrust history repeats to 1% between periods 6 and 7.
 #[test]
-#[ignore = "thrust periodicity anchor not met (1.4% between periods 6 and 7); see issue 3"]
 fn saithe_recoil_thrust_is_periodic() {
     let (case, recs) = run("saithe-2d", &[]);
     let per = steps_per_period(&case);

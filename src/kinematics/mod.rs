@@ -59,14 +59,17 @@ impl Frame {
         }
     }
 
-    /// Origin of the frame that holds station, X_0(t) = (-U t, 0) (Section 3.3): the mean nose
-    /// position, about which moments are taken.
+    /// Origin of the body frame, X_0(t) + R k = (-U t, R): the mean nose position carried
+    /// sideways by the recoil translation. Moments are taken about it (see [`Frame::apply`]
+    /// and the note in `sim`): the thesis' fixed X_0 = (-U t, 0) (Section 3.3) makes the
+    /// unbalanced streamwise force exert a moment R x (F_x - inertia) that grows with the
+    /// recoil drift.
     pub fn origin(&self, t: f64) -> Vec2 {
-        Vec2::new(-self.speed * t, 0.0)
+        Vec2::new(-self.speed * t, self.r)
     }
 
     /// Lab-frame motion of a body-frame point (eqs 3.13a-3.15b in matrix form:
-    /// X = X_0 + R k + Q(Theta) h).
+    /// X = X_0 + R k + Q(Theta) h, with X_0 + R k the frame's origin).
     pub fn apply(&self, t: f64, h: PointMotion) -> PointMotion {
         let (s, c) = self.theta.sin_cos();
         let q = |v: Vec2| Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y);
@@ -74,7 +77,7 @@ impl Frame {
         let qj = |v: Vec2| q(Vec2::new(-v.y, v.x));
         let (w, wd) = (self.theta_dot, self.theta_ddot);
         PointMotion {
-            pos: self.origin(t) + Vec2::new(0.0, self.r) + q(h.pos),
+            pos: self.origin(t) + q(h.pos),
             vel: Vec2::new(-self.speed, self.r_dot) + q(h.vel) + w * qj(h.pos),
             acc: Vec2::new(0.0, self.r_ddot) + q(h.acc) + 2.0 * w * qj(h.vel) + wd * qj(h.pos)
                 - w * w * q(h.pos),

@@ -68,8 +68,9 @@ pub struct Loads {
     pub thrust: f64,
     /// Magnitude of the leading-edge suction force (eq 2.74).
     pub suction: f64,
-    /// Moment of the hydrodynamic forces about the mean nose position X_0 = (-Ut, 0),
-    /// Y-component of r ^ F with r = (X, Z) (eq 3.9).
+    /// Moment of the hydrodynamic forces about the body frame's origin (-Ut, R), the mean
+    /// nose position carried by the lateral recoil R (without recoil: (-Ut, 0) as in eq 3.9);
+    /// Y-component of r ^ F with r = (X, Z) relative to it.
     pub moment: f64,
     /// Lift coefficient lift / (0.5 rho U^2 l).
     pub cl: f64,
@@ -79,7 +80,8 @@ pub struct Loads {
     pub inertia_x: f64,
     /// Rate of change of the body's Z momentum, integral of m_b Z'' ds.
     pub inertia_z: f64,
-    /// Rate of change of the body's angular momentum about X_0, integral of (X - X_0) ^ m_b X'' ds.
+    /// Rate of change of the body's angular momentum about the same point as `moment`,
+    /// integral of (X - X_0) ^ m_b X'' ds.
     pub inertia_moment: f64,
 }
 
@@ -104,7 +106,8 @@ pub struct Recoil {
     pub residual_x: f64,
     /// Z-force residual, hydrodynamic minus inertial (eq 3.8), after solving.
     pub residual_z: f64,
-    /// Moment residual about X_0, hydrodynamic (suction included) minus inertial (eq 3.10).
+    /// Moment residual about the frame origin (-Ut, R), hydrodynamic (suction included) minus
+    /// inertial (eq 3.10).
     pub residual_moment: f64,
     /// Newton/Broyden iterations this step (0 when inactive).
     pub iterations: u64,
