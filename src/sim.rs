@@ -68,6 +68,8 @@ struct RecoilHistory {
     d1: Vector2<f64>,
     d2: Vector2<f64>,
     jacobian: Option<DMatrix<f64>>,
+    /// Magnitude of the hydrodynamic force at the last recoil step (residual scale).
+    force_scale: Option<f64>,
 }
 
 impl RecoilHistory {
@@ -291,29 +293,46 @@ impl Simulation {
                 ..Default::default()
             };
             let x0 = self.recoil.extrapolate();
-            // Residuals on the scale of the hydrodynamic force at the first guess (the moment
-            // divided by the body length).
-            let (f0, s0) = frames(x0);
-            let first = self.trial(&samples, &influence, f0, s0);
-            let force_scale = first.forces.force.norm().max(1e-12);
+            // Residuals on the scale of the hydrodynamic force (the moment divided by the body
+            // length): the last step's, or at the first recoil step the first guess's.
+            let mut extra = 0;
+            let force_scale = match self.recoil.force_scale {
+                Some(f) => f,
+                None => {
+                    let (f0, s0) = frames(x0);
+                    extra += 1;
+                    let first = self.trial(&samples, &influence, f0, s0);
+                    first.forces.force.norm().max(1e-12)
+                }
+            };
             let scale = Vector2::new(force_scale, force_scale * self.case.body.l);
-            let residual = |x: &DVector<f64>| {
-                let (f, s) = frames(Vector2::new(x[0], x[1]));
-                let r = self.trial(&samples, &influence, f, s).residuals();
+            // Every trial is kept, so the converged one need not be solved again.
+            let mut trials: Vec<(Vector2<f64>, Trial)> = Vec::new();
+            let mut residual = |x: &DVector<f64>| {
+                let u = Vector2::new(x[0], x[1]);
+                let (f, s) = frames(u);
+                let trial = self.trial(&samples, &influence, f, s);
+                let r = trial.residuals();
+                trials.push((u, trial));
                 DVector::from_vec(vec![r[1] / scale[0], r[2] / scale[1]])
             };
             let x0 = DVector::from_column_slice(x0.as_slice());
-            let solved = recoil::solve(residual, x0, self.recoil.jacobian.clone(), &opts)
+            let solved = recoil::solve(&mut residual, x0, self.recoil.jacobian.clone(), &opts)
                 .map_err(|source| Divergence::Recoil { step, t, source })?;
-            let x = Vector2::new(solved.x[0], solved.x[1]);
-            let (f, s) = frames(x);
-            let trial = self.trial(&samples, &influence, f, s);
+            let u = Vector2::new(solved.x[0], solved.x[1]);
+            let trial = trials
+                .into_iter()
+                .rev()
+                .find(|(x, _)| *x == u)
+                .map(|(_, trial)| trial)
+                .expect("the solution was evaluated");
             self.recoil.jacobian = Some(solved.jacobian);
-            self.recoil.push(x);
+            self.recoil.force_scale = Some(trial.forces.force.norm().max(1e-12));
+            self.recoil.push(u);
             (
                 trial,
                 solved.iterations as u64,
-                solved.evaluations as u64 + 2,
+                (solved.evaluations + extra) as u64,
             )
         } else {
             let (f, s) = frames(Vector2::zeros());
