@@ -60,17 +60,31 @@ fn heaving_plate_mean_thrust() {
     check(&[garrick(80)]);
 }
 
-/// Errors fall as N grows. Pitch-heave lift: N = 10, 20, 40, 80; pitch-heave pressure: N =
-/// 40, 80, 160 with T/dt = 4N. Wagner (dt = l/NU, so dt
-/// shrinks with N): N = 20 to 160; N = 10 is printed too, its error is smaller than N = 20's
-/// by a cancellation of errors, not by resolution.
+/// Convergence in panels. Wagner: at a fixed dt = 0.02 the solution converges as N = 10, 20,
+/// 40, 80, 160 (the changes between successive N shrink); along dt = l/(N U) (eq 2.93) the
+/// error against Wagner falls from N = 20 to 160 (at N = 10 it is smaller than at N = 20
+/// because the error changes sign near N = 20 at this dt, not by resolution). Pitch-heave:
+/// the lift amplitude error falls for N = 10, 20, 40, 80; the pressure error for N = 40, 80,
+/// 160 with T/dt = 4N.
 #[test]
 fn convergence_in_panels() {
+    let at_s2 = |n, dt| {
+        let (t, ratio) = wagner_history(n, dt);
+        ratio[t.iter().position(|&t| t >= 1.0 - 1e-9).unwrap()]
+    };
+    let fixed: Vec<f64> = [10, 20, 40, 80, 160]
+        .iter()
+        .map(|&n| at_s2(n, Some(0.02)))
+        .collect();
+    let changes: Vec<f64> = fixed.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+    println!(
+        "Wagner C_L/C_L(inf) at s = 2, dt = 0.02, N = 10..160: {fixed:.5?}; changes {changes:?}"
+    );
     let wagner_err = |n| wagner(n, None).iter().map(|a| a.error).fold(0.0, f64::max);
     let ns = [20, 40, 80, 160];
     let w: Vec<f64> = ns.iter().map(|&n| wagner_err(n)).collect();
     println!(
-        "Wagner max error: N=10: {:.5}, N={ns:?}: {w:.5?}",
+        "Wagner max error along dt = l/NU: N=10: {:.5}, N={ns:?}: {w:.5?}",
         wagner_err(10)
     );
     let ns = [10, 20, 40, 80];
@@ -87,7 +101,7 @@ fn convergence_in_panels() {
         .map(|&(n, spp)| dp(n, spp))
         .collect();
     println!("pitch-heave dp error, (N, T/dt) = (40, 160), (80, 320), (160, 640): {dp_err:.4?}");
-    for e in [&w, &lift, &dp_err] {
+    for e in [&changes, &w, &lift, &dp_err] {
         assert!(e.windows(2).all(|p| p[1] < p[0]), "not decreasing: {e:?}");
     }
 }

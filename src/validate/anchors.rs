@@ -110,10 +110,11 @@ pub fn steady_plate(n: usize) -> Vec<Anchor> {
     ]
 }
 
-/// C_L(t)/C_L(inf) of the impulsively started plate with N panels, at step times.
-pub fn wagner_history(n: usize, alpha: Option<f64>) -> (Vec<f64>, Vec<f64>) {
+/// C_L(t)/C_L(inf) of the impulsively started plate with N panels, at step times; time step
+/// `dt`, or l/(N U) (eq 2.93) when `None`.
+pub fn wagner_history(n: usize, dt: Option<f64>) -> (Vec<f64>, Vec<f64>) {
     let mut set = vec![format!("body.N={n}"), "time.t_end=5.2".into()];
-    set.extend(alpha.map(|a| format!("motion.alpha={a}")));
+    set.extend(dt.map(|dt| format!("time.dt={dt}")));
     let case = load("wagner", &set);
     let (alpha, _) = alpha_and_speed(&case);
     let cl_inf = 2.0 * PI * alpha.sin();
@@ -131,10 +132,10 @@ fn interp(t: &[f64], y: &[f64], at: f64) -> f64 {
     y[i - 1] + f * (y[i] - y[i - 1])
 }
 
-/// Wagner (Section 2.9): C_L/C_L(inf) at s = 2, 5, 10 half-chords (t = s c / 2U), at the
-/// case's incidence (5 degrees) or at `alpha`.
-pub fn wagner(n: usize, alpha: Option<f64>) -> Vec<Anchor> {
-    let (t, ratio) = wagner_history(n, alpha);
+/// Wagner (Section 2.9): C_L/C_L(inf) at s = 2, 5, 10 half-chords (t = s c / 2U), time step
+/// `dt` or l/(N U).
+pub fn wagner(n: usize, dt: Option<f64>) -> Vec<Anchor> {
+    let (t, ratio) = wagner_history(n, dt);
     WAGNER_EXACT
         .iter()
         .filter(|(s, _)| *s >= 2.0)
