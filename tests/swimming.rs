@@ -51,29 +51,19 @@ fn waving_plate_with_k_zero_is_the_pitching_plate() {
 /// solver's tolerance: below 1e-9 of the peak hydrodynamic force (moments on force x l).
 #[test]
 fn recoil_balances_force_and_moment() {
-    let (case, recs) = run("anguilliform-recoil", &[]);
-    let peak = recs
-        .iter()
-        .map(|r| r.loads.lift.hypot(r.loads.thrust))
-        .fold(0.0, f64::max);
+    let (anchors, recs) = undulate::validate::anchors::recoil_balance();
+    for a in &anchors {
+        println!("{}: {:.2e}", a.name, a.error);
+        assert!(a.passed(), "{}", a.name);
+    }
     let active: Vec<&StepRecord> = recs.iter().filter(|r| r.recoil.active).collect();
-    let t_r = case.recoil_start().unwrap();
-    assert!(!active.is_empty() && (active[0].t() - t_r).abs() < 1e-9);
-    let worst_z = active
-        .iter()
-        .map(|r| r.recoil.residual_z.abs())
-        .fold(0.0, f64::max);
-    let worst_m = active
-        .iter()
-        .map(|r| r.recoil.residual_moment.abs() / case.body.l)
-        .fold(0.0, f64::max);
+    let case = Case::load("anguilliform-recoil", &[]).unwrap();
+    assert!((active[0].t() - case.recoil_start().unwrap()).abs() < 1e-9);
     let evals =
         active.iter().map(|r| r.recoil.evaluations).sum::<u64>() as f64 / active.len() as f64;
-    println!(
-        "peak force {peak:.4}; worst residuals: Z {worst_z:.2e}, moment {worst_m:.2e}; {evals:.1} panel solves per recoil step"
-    );
-    assert!(worst_z < 1e-9 * peak && worst_m < 1e-9 * peak);
+    println!("{evals:.1} panel solves per recoil step");
     // Before t_r the motion is the prescribed one and the residuals are not small.
+    let peak = recs.iter().map(|r| r.loads.lift.abs()).fold(0.0, f64::max);
     let before = recs.iter().filter(|r| !r.recoil.active);
     assert!(
         before

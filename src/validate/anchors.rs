@@ -280,6 +280,44 @@ pub fn garrick(n: usize) -> Anchor {
     )
 }
 
+/// Recoil conservation (Section 3.3): after t_r the lateral-force and moment residuals, body
+/// inertia included, on the peak hydrodynamic force (moments on force x l), for the
+/// anguilliform swimmer of Table 3.1. Also returns the records for further checks.
+pub fn recoil_balance() -> (Vec<Anchor>, Vec<StepRecord>) {
+    let case = load("anguilliform-recoil", &[]);
+    let recs = run(&case);
+    let peak = recs
+        .iter()
+        .map(|r| r.loads.lift.hypot(r.loads.thrust))
+        .fold(0.0, f64::max);
+    let worst = |f: &dyn Fn(&StepRecord) -> f64| {
+        recs.iter()
+            .filter(|r| r.recoil.active)
+            .map(|r| f(r).abs())
+            .fold(0.0, f64::max)
+            / peak
+    };
+    let z = worst(&|r| r.recoil.residual_z);
+    let m = worst(&|r| r.recoil.residual_moment / case.body.l);
+    let anchors = vec![
+        Anchor::new(
+            "recoil: max |Z-force residual| / peak force",
+            0.0,
+            z,
+            z,
+            1e-9,
+        ),
+        Anchor::new(
+            "recoil: max |moment residual| / (peak force l)",
+            0.0,
+            m,
+            m,
+            1e-9,
+        ),
+    ];
+    (anchors, recs)
+}
+
 /// Theodorsen's function itself, against the tabulated C(k) (a check of the reference).
 pub fn theodorsen_table() -> Vec<Anchor> {
     [
@@ -304,5 +342,6 @@ pub fn all_anchors() -> Vec<Anchor> {
     out.extend(pitch_heave(40));
     out.extend(pitch_heave_pressure(160, 640));
     out.push(garrick(80));
+    out.extend(recoil_balance().0);
     out
 }
