@@ -5,6 +5,7 @@
 //! and its wake; [`sim`] marches in time and hands one [`sim::StepRecord`] per step to the
 //! sinks in [`record`]; [`validate`] holds the analytic references the tests compare with.
 
+pub mod boundary_layer;
 pub mod case;
 pub mod flow;
 pub mod kinematics;

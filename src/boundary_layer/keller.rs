@@ -1,0 +1,372 @@
+//! Keller-box solver for the transformed boundary-layer equations (5.14): u = psi_zeta/sqrt(s),
+//! E = u_zeta/sqrt(s), u_t + u u_s - E psi_s = U_t + U U_s + E_zeta/sqrt(s), on a grid in
+//! (s, zeta = n/sqrt(s)), first-order backward differences in s and t and box averages in
+//! zeta (eqs 5.24-5.25), Newton iterations on the block-tridiagonal system (5.26-5.34).
+
+use super::blasius::Blasius;
+use nalgebra::{Matrix3, Vector3};
+
+/// The (s, zeta) grid: stations along the body from s_0 > 0, points across the layer from
+/// the wall.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    pub s: Vec<f64>,
+    pub zeta: Vec<f64>,
+}
+
+impl Grid {
+    /// Stations in geometric progression from `s0` to `s1` (equal l/s, which keeps the
+    /// first-order s-differences uniformly accurate), and `j` zeta-intervals to `zeta_max`
+    /// stretched towards the wall by the ratio `stretch` between the last and first interval.
+    pub fn new(s0: f64, s1: f64, stations: usize, zeta_max: f64, j: usize, stretch: f64) -> Self {
+        let r = (s1 / s0).powf(1.0 / (stations - 1) as f64);
+        let s = (0..stations).map(|i| s0 * r.powi(i as i32)).collect();
+        let q = stretch.powf(1.0 / (j - 1).max(1) as f64);
+        let first = if (q - 1.0).abs() < 1e-12 {
+            zeta_max / j as f64
+        } else {
+            zeta_max * (q - 1.0) / (q.powi(j as i32) - 1.0)
+        };
+        let mut zeta = vec![0.0];
+        for k in 0..j {
+            zeta.push(zeta[k] + first * q.powi(k as i32));
+        }
+        Grid { s, zeta }
+    }
+}
+
+/// psi, u, E across the layer at one station.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Profile {
+    pub psi: Vec<f64>,
+    pub u: Vec<f64>,
+    pub e: Vec<f64>,
+}
+
+/// Newton failed: where and how far it got.
+#[derive(Debug, thiserror::Error)]
+#[error("boundary layer did not converge at s = {s} (t = {t}): last correction {correction:.3e}")]
+pub struct NotConverged {
+    pub s: f64,
+    pub t: f64,
+    pub correction: f64,
+}
+
+/// The boundary layer at the current time level.
+pub struct BoundaryLayer {
+    pub grid: Grid,
+    pub profiles: Vec<Profile>,
+    /// Outer velocity at each station at the current time level.
+    pub edge: Vec<f64>,
+    blasius: Blasius,
+}
+
+impl BoundaryLayer {
+    /// The (quasi-)steady Blasius solution for outer velocity `edge[i]` at every station
+    /// (the initial plane in t, Section 5.3.2).
+    pub fn blasius_start(grid: Grid, edge: &[f64]) -> Self {
+        let blasius = Blasius::solve();
+        let profiles = grid
+            .s
+            .iter()
+            .zip(edge)
+            .map(|(&s, &u)| quasi_steady(&blasius, &grid.zeta, s, u))
+            .collect();
+        BoundaryLayer {
+            grid,
+            profiles,
+            edge: edge.to_vec(),
+            blasius,
+        }
+    }
+
+    /// Wall shear E(zeta = 0) at every station; the drag per unit length is E / sqrt(Re)
+    /// (eq 5.22).
+    pub fn wall_shear(&self) -> Vec<f64> {
+        self.profiles.iter().map(|p| p.e[0]).collect()
+    }
+
+    /// Integral of the wall shear over the body, int_0^{s_last} E ds: the trapezoidal rule on
+    /// the stations and, ahead of s_0, the quasi-steady Blasius layer (E sqrt(s) constant).
+    /// The one-sided drag is this over sqrt(Re) (eq 5.22).
+    pub fn wall_shear_integral(&self) -> f64 {
+        let (s, e) = (&self.grid.s, self.wall_shear());
+        let nose = 2.0 * e[0] * s[0];
+        nose + (1..s.len())
+            .map(|i| 0.5 * (e[i] + e[i - 1]) * (s[i] - s[i - 1]))
+            .sum::<f64>()
+    }
+
+    /// Solves the next time level `dt` later (or the steady problem when `dt` is `None`) for
+    /// outer velocity `edge` at the stations, marching in s from the quasi-steady Blasius
+    /// solution at s_0 (Section 5.3.2); `t` only labels errors.
+    pub fn advance(&mut self, edge: &[f64], dt: Option<f64>, t: f64) -> Result<(), NotConverged> {
+        let previous = std::mem::take(&mut self.profiles);
+        let mut next: Vec<Profile> = Vec::with_capacity(previous.len());
+        next.push(quasi_steady(
+            &self.blasius,
+            &self.grid.zeta,
+            self.grid.s[0],
+            edge[0],
+        ));
+        for i in 1..self.grid.s.len() {
+            let station = Station {
+                zeta: &self.grid.zeta,
+                s: self.grid.s[i],
+                ds: self.grid.s[i] - self.grid.s[i - 1],
+                upstream: &next[i - 1],
+                earlier: dt.map(|dt| (&previous[i], dt)),
+                edge: edge[i],
+                edge_upstream: edge[i - 1],
+                edge_earlier: self.edge[i],
+            };
+            let guess = previous[i].clone();
+            let solved = station.solve(guess).map_err(|correction| NotConverged {
+                s: self.grid.s[i],
+                t,
+                correction,
+            })?;
+            next.push(solved);
+        }
+        self.profiles = next;
+        self.edge = edge.to_vec();
+        Ok(())
+    }
+}
+
+/// Quasi-steady Blasius profile for outer velocity `u` at station `s` (eqs 5.39-5.40 in the
+/// variables of 5.14): psi = sqrt(U s) f(sqrt(U) zeta), u = U f', E = U^{3/2} f'' / sqrt(s).
+fn quasi_steady(b: &Blasius, zeta: &[f64], s: f64, u: f64) -> Profile {
+    let r = u.max(0.0).sqrt();
+    let rows: Vec<[f64; 3]> = zeta.iter().map(|&z| b.at(r * z)).collect();
+    Profile {
+        psi: rows
+            .iter()
+            .map(|f| (u.max(0.0) * s).sqrt() * f[0])
+            .collect(),
+        u: rows.iter().map(|f| u * f[1]).collect(),
+        e: rows.iter().map(|f| u * r * f[2] / s.sqrt()).collect(),
+    }
+}
+
+/// One station's equations: the upstream station and the earlier time level are known.
+struct Station<'a> {
+    zeta: &'a [f64],
+    s: f64,
+    ds: f64,
+    upstream: &'a Profile,
+    earlier: Option<(&'a Profile, f64)>,
+    edge: f64,
+    edge_upstream: f64,
+    edge_earlier: f64,
+}
+
+const MAX_NEWTON: usize = 30;
+const NEWTON_TOLERANCE: f64 = 1e-11;
+
+impl Station<'_> {
+    /// Newton iterations from `p`; on failure returns the last correction's size.
+    fn solve(&self, mut p: Profile) -> Result<Profile, f64> {
+        let mut last = f64::INFINITY;
+        for _ in 0..MAX_NEWTON {
+            let delta = self.newton_step(&p);
+            // NaN-propagating maximum: a singular system must not look converged.
+            last = delta.iter().map(|d| d.amax()).fold(0.0, |m: f64, v| {
+                if v.is_nan() || m.is_nan() {
+                    f64::NAN
+                } else {
+                    m.max(v)
+                }
+            });
+            for (j, d) in delta.iter().enumerate() {
+                p.psi[j] += d[0];
+                p.u[j] += d[1];
+                p.e[j] += d[2];
+            }
+            if !last.is_finite() {
+                break;
+            }
+            if last < NEWTON_TOLERANCE * (1.0 + self.edge.abs()) {
+                return Ok(p);
+            }
+        }
+        Err(last)
+    }
+
+    /// U_t + U U_s from the same differences as the momentum equation, so that u = U, E = 0
+    /// satisfies it exactly at the edge.
+    fn pressure_term(&self) -> f64 {
+        let unsteady = self
+            .earlier
+            .map_or(0.0, |(_, dt)| (self.edge - self.edge_earlier) / dt);
+        unsteady + self.edge * (self.edge - self.edge_upstream) / self.ds
+    }
+
+    /// Builds the linearised box equations (block rows as 5.34) and solves them.
+    fn newton_step(&self, p: &Profile) -> Vec<Vector3<f64>> {
+        let n = self.zeta.len();
+        let sq = self.s.sqrt();
+        let pressure = self.pressure_term();
+        let avg = |v: &[f64], j: usize| 0.5 * (v[j] + v[j - 1]);
+        let (mut b, mut d, mut c) = (
+            vec![Matrix3::zeros(); n],
+            vec![Matrix3::zeros(); n],
+            vec![Matrix3::zeros(); n],
+        );
+        let mut rhs = vec![Vector3::zeros(); n];
+        // Block rows (Cebeci's arrangement of 5.34): row 0 holds psi_0 = 0, u_0 = 0 and
+        // interval 1's u-E relation; row j holds interval j's psi-u relation, its momentum
+        // equation and interval j+1's u-E relation; row J ends with u_J = U.
+        d[0][(0, 0)] = 1.0;
+        d[0][(1, 1)] = 1.0;
+        rhs[0][0] = -p.psi[0];
+        rhs[0][1] = -p.u[0];
+        for j in 1..n {
+            let h = self.zeta[j] - self.zeta[j - 1];
+            let k = 0.5 * h * sq;
+            // (b)_j: u_j - u_{j-1} - h sqrt(s) (E_j + E_{j-1}) / 2 = 0 (5.24b), in row j - 1.
+            d[j - 1][(2, 1)] = -1.0;
+            d[j - 1][(2, 2)] = -k;
+            c[j - 1][(2, 1)] = 1.0;
+            c[j - 1][(2, 2)] = -k;
+            rhs[j - 1][2] = -(p.u[j] - p.u[j - 1] - k * (p.e[j] + p.e[j - 1]));
+            // (a)_j: psi_j - psi_{j-1} - h sqrt(s) (u_j + u_{j-1}) / 2 = 0 (5.24a).
+            b[j][(0, 0)] = -1.0;
+            b[j][(0, 1)] = -k;
+            d[j][(0, 0)] = 1.0;
+            d[j][(0, 1)] = -k;
+            rhs[j][0] = -(p.psi[j] - p.psi[j - 1] - k * (p.u[j] + p.u[j - 1]));
+            // (c)_j: momentum at the box centre (5.24c).
+            let (u_m, psi_m, e_m) = (avg(&p.u, j), avg(&p.psi, j), avg(&p.e, j));
+            let (u_up, psi_up) = (avg(&self.upstream.u, j), avg(&self.upstream.psi, j));
+            let (time, d_time) = match self.earlier {
+                Some((old, dt)) => ((u_m - avg(&old.u, j)) / dt, 1.0 / dt),
+                None => (0.0, 0.0),
+            };
+            let psi_s = (psi_m - psi_up) / self.ds;
+            let residual = time + u_m * (u_m - u_up) / self.ds
+                - e_m * psi_s
+                - pressure
+                - (p.e[j] - p.e[j - 1]) / (sq * h);
+            let du = 0.5 * (d_time + (2.0 * u_m - u_up) / self.ds);
+            let dpsi = -0.5 * e_m / self.ds;
+            let de = -0.5 * psi_s;
+            let dez = 1.0 / (sq * h);
+            for (m, sign) in [(&mut b[j], -1.0), (&mut d[j], 1.0)] {
+                m[(1, 0)] = dpsi;
+                m[(1, 1)] = du;
+                m[(1, 2)] = de - sign * dez;
+            }
+            rhs[j][1] = -residual;
+        }
+        // Row n-1's third equation: u_J = U.
+        d[n - 1][(2, 1)] = 1.0;
+        rhs[n - 1][2] = -(p.u[n - 1] - self.edge);
+        solve_block_tridiagonal(&b, &d, &c, rhs)
+    }
+}
+
+/// Block Thomas algorithm for B_j x_{j-1} + D_j x_j + C_j x_{j+1} = r_j (eq 5.34).
+fn solve_block_tridiagonal(
+    b: &[Matrix3<f64>],
+    d: &[Matrix3<f64>],
+    c: &[Matrix3<f64>],
+    mut r: Vec<Vector3<f64>>,
+) -> Vec<Vector3<f64>> {
+    let n = d.len();
+    let mut gamma = vec![Matrix3::zeros(); n];
+    let singular = || vec![Vector3::repeat(f64::NAN); n];
+    for j in 0..n {
+        let (dj, rj) = if j == 0 {
+            (d[0], r[0])
+        } else {
+            (d[j] - b[j] * gamma[j - 1], r[j] - b[j] * r[j - 1])
+        };
+        let lu = dj.lu();
+        let (Some(g), Some(y)) = (lu.solve(&c[j]), lu.solve(&rj)) else {
+            return singular();
+        };
+        gamma[j] = g;
+        r[j] = y;
+    }
+    for j in (0..n - 1).rev() {
+        r[j] = r[j] - gamma[j] * r[j + 1];
+    }
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn steady_plate(stations: usize) -> BoundaryLayer {
+        let grid = Grid::new(0.01, 1.0, stations, 10.0, 60, 4.0);
+        let edge = vec![1.0; grid.s.len()];
+        let mut bl = BoundaryLayer::blasius_start(grid, &edge);
+        // Start away from the similarity solution: a thinner layer.
+        for p in bl.profiles.iter_mut().skip(1) {
+            p.e.iter_mut().for_each(|e| *e *= 1.1);
+        }
+        bl.advance(&edge, None, 0.0).unwrap();
+        bl
+    }
+
+    fn worst_wall_shear_error(bl: &BoundaryLayer) -> f64 {
+        let errors: Vec<f64> = bl
+            .grid
+            .s
+            .iter()
+            .zip(bl.wall_shear())
+            .map(|(s, e)| (e * s.sqrt() / 0.332_057 - 1.0).abs())
+            .collect();
+        assert!(errors.iter().all(|e| e.is_finite()));
+        errors.into_iter().fold(0.0, f64::max)
+    }
+
+    /// A steady flat plate in a uniform stream: E sqrt(s) = c_f sqrt(Re_x)/2 = 0.332 along the
+    /// plate (5.45), one-sided drag coefficient 2 int E ds / sqrt(Re) = 1.328 / sqrt(Re), and
+    /// the first-order s-differences' error halving with the station spacing.
+    #[test]
+    fn steady_flat_plate_is_blasius() {
+        let errors: Vec<f64> = [50, 100, 200]
+            .iter()
+            .map(|&n| worst_wall_shear_error(&steady_plate(n)))
+            .collect();
+        let bl = steady_plate(200);
+        let drag = 2.0 * bl.wall_shear_integral();
+        println!(
+            "E sqrt(s) worst error, 50/100/200 stations: {errors:?}; drag coefficient x sqrt(Re) {drag:.5}"
+        );
+        assert!(errors[2] < 0.005);
+        assert!((drag / 1.328 - 1.0).abs() < 0.01);
+        let order = (errors[1] / errors[2]).log2();
+        assert!((order - 1.0).abs() < 0.2, "observed order {order}");
+    }
+
+    /// The unsteady path: a steady outer flow marched in time stays the steady solution, and
+    /// a sudden 1% rise of the outer velocity raises the wall shear on the next level.
+    #[test]
+    fn unsteady_march_keeps_a_steady_layer() {
+        let steady = steady_plate(100);
+        let mut bl = steady_plate(100);
+        let edge = vec![1.0; bl.grid.s.len()];
+        for n in 1..=5 {
+            bl.advance(&edge, Some(0.01), n as f64 * 0.01).unwrap();
+        }
+        let drift = bl
+            .wall_shear()
+            .iter()
+            .zip(steady.wall_shear())
+            .map(|(a, b)| (a / b - 1.0).abs())
+            .fold(0.0, f64::max);
+        assert!(drift < 1e-9, "{drift}");
+        let faster = vec![1.01; bl.grid.s.len()];
+        bl.advance(&faster, Some(0.01), 0.06).unwrap();
+        assert!(
+            bl.wall_shear()
+                .iter()
+                .zip(steady.wall_shear())
+                .all(|(a, b)| a > &b)
+        );
+    }
+}
