@@ -43,6 +43,27 @@ pub struct Profile {
     pub e: Vec<f64>,
 }
 
+/// Differencing in s and t of the momentum equation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheme {
+    /// The thesis' scheme: backward differences in s and t about (i, j-1/2, n) (5.24).
+    FirstOrder,
+    /// Centred in s and t about (i-1/2, j-1/2, n-1/2): the box scheme with Crank-Nicolson
+    /// time averaging, the improvement the thesis names.
+    SecondOrder,
+}
+
+impl Scheme {
+    /// Weight of the newer station (in s) and of the newer level (in t) in box averages.
+    fn weight(self) -> f64 {
+        match self {
+            Scheme::FirstOrder => 1.0,
+            Scheme::SecondOrder => 0.5,
+        }
+    }
+}
+
 /// Newton failed: where and how far it got.
 #[derive(Debug, thiserror::Error)]
 #[error("boundary layer did not converge at s = {s} (t = {t}): last correction {correction:.3e}")]
@@ -58,13 +79,14 @@ pub struct BoundaryLayer {
     pub profiles: Vec<Profile>,
     /// Outer velocity at each station at the current time level.
     pub edge: Vec<f64>,
+    pub scheme: Scheme,
     blasius: Blasius,
 }
 
 impl BoundaryLayer {
     /// The (quasi-)steady Blasius solution for outer velocity `edge[i]` at every station
     /// (the initial plane in t, Section 5.3.2).
-    pub fn blasius_start(grid: Grid, edge: &[f64]) -> Self {
+    pub fn blasius_start(grid: Grid, edge: &[f64], scheme: Scheme) -> Self {
         let blasius = Blasius::solve();
         let profiles = grid
             .s
@@ -76,6 +98,7 @@ impl BoundaryLayer {
             grid,
             profiles,
             edge: edge.to_vec(),
+            scheme,
             blasius,
         }
     }
@@ -110,15 +133,22 @@ impl BoundaryLayer {
             edge[0],
         ));
         for i in 1..self.grid.s.len() {
+            let corner = |p, edge, s| Corner { p, edge, s };
+            let (s, s_up) = (self.grid.s[i], self.grid.s[i - 1]);
             let station = Station {
                 zeta: &self.grid.zeta,
-                s: self.grid.s[i],
-                ds: self.grid.s[i] - self.grid.s[i - 1],
-                upstream: &next[i - 1],
-                earlier: dt.map(|dt| (&previous[i], dt)),
+                s,
+                ds: s - s_up,
+                weight: self.scheme.weight(),
+                upstream: corner(&next[i - 1], edge[i - 1], s_up),
+                earlier: dt.map(|dt| {
+                    (
+                        corner(&previous[i], self.edge[i], s),
+                        corner(&previous[i - 1], self.edge[i - 1], s_up),
+                        dt,
+                    )
+                }),
                 edge: edge[i],
-                edge_upstream: edge[i - 1],
-                edge_earlier: self.edge[i],
             };
             let guess = previous[i].clone();
             let solved = station.solve(guess).map_err(|correction| NotConverged {
@@ -149,22 +179,94 @@ fn quasi_steady(b: &Blasius, zeta: &[f64], s: f64, u: f64) -> Profile {
     }
 }
 
+/// A known corner of the box: a profile, its outer velocity and its station.
+#[derive(Clone, Copy)]
+struct Corner<'a> {
+    p: &'a Profile,
+    edge: f64,
+    s: f64,
+}
+
 /// One station's equations: the upstream station and the earlier time level are known.
 struct Station<'a> {
     zeta: &'a [f64],
     s: f64,
     ds: f64,
-    upstream: &'a Profile,
-    earlier: Option<(&'a Profile, f64)>,
+    /// Weight of the newer station and level in the box averages ([`Scheme::weight`]).
+    weight: f64,
+    upstream: Corner<'a>,
+    /// This station and the upstream one at the earlier level, and the time step.
+    earlier: Option<(Corner<'a>, Corner<'a>, f64)>,
     edge: f64,
-    edge_upstream: f64,
-    edge_earlier: f64,
 }
 
 const MAX_NEWTON: usize = 30;
 const NEWTON_TOLERANCE: f64 = 1e-11;
 
+/// The box-centre terms of the momentum equation from the four corners' values of a
+/// quantity: centre average, d/ds and d/dt (zero when steady).
+struct BoxTerms {
+    centre: f64,
+    d_s: f64,
+    d_t: f64,
+}
+
 impl Station<'_> {
+    /// Weights of the corners (this station now, upstream now, this station earlier,
+    /// upstream earlier) and the weight in t actually used.
+    fn corner_weights(&self) -> ([f64; 4], f64) {
+        let ws = self.weight;
+        let wt = if self.earlier.is_some() {
+            self.weight
+        } else {
+            1.0
+        };
+        (
+            [
+                ws * wt,
+                (1.0 - ws) * wt,
+                ws * (1.0 - wt),
+                (1.0 - ws) * (1.0 - wt),
+            ],
+            wt,
+        )
+    }
+
+    /// Centre value and differences of a quantity given at the four corners.
+    fn box_terms(&self, q: [f64; 4]) -> BoxTerms {
+        let (w, wt) = self.corner_weights();
+        let ws = self.weight;
+        BoxTerms {
+            centre: w.iter().zip(q).map(|(w, q)| w * q).sum(),
+            d_s: (wt * (q[0] - q[1]) + (1.0 - wt) * (q[2] - q[3])) / self.ds,
+            d_t: self.earlier.map_or(0.0, |(.., dt)| {
+                (ws * (q[0] - q[2]) + (1.0 - ws) * (q[1] - q[3])) / dt
+            }),
+        }
+    }
+
+    /// Corner values of a profile quantity averaged over interval j (the current station's
+    /// from `p`; the earlier level's repeat the current ones when steady, with weight 0).
+    fn corners(&self, p: &Profile, field: fn(&Profile) -> &[f64], j: usize) -> [f64; 4] {
+        let avg = |v: &[f64]| 0.5 * (v[j] + v[j - 1]);
+        let (now, up) = (avg(field(p)), avg(field(self.upstream.p)));
+        match self.earlier {
+            Some((old, old_up, _)) => [now, up, avg(field(old.p)), avg(field(old_up.p))],
+            None => [now, up, now, up],
+        }
+    }
+
+    /// U_t + U U_s from the same differences as the momentum equation, so that u = U, E = 0
+    /// satisfies it exactly at the edge.
+    fn pressure_term(&self) -> f64 {
+        let q = match self.earlier {
+            Some((old, old_up, _)) => [self.edge, self.upstream.edge, old.edge, old_up.edge],
+            None => [self.edge, self.upstream.edge, self.edge, self.upstream.edge],
+        };
+        let t = self.box_terms(q);
+        t.d_t + t.centre * t.d_s
+    }
+
     /// Newton iterations from `p`; on failure returns the last correction's size.
     fn solve(&self, mut p: Profile) -> Result<Profile, f64> {
         let mut last = f64::INFINITY;
@@ -193,21 +295,11 @@ impl Station<'_> {
         Err(last)
     }
 
-    /// U_t + U U_s from the same differences as the momentum equation, so that u = U, E = 0
-    /// satisfies it exactly at the edge.
-    fn pressure_term(&self) -> f64 {
-        let unsteady = self
-            .earlier
-            .map_or(0.0, |(_, dt)| (self.edge - self.edge_earlier) / dt);
-        unsteady + self.edge * (self.edge - self.edge_upstream) / self.ds
-    }
-
     /// Builds the linearised box equations (block rows as 5.34) and solves them.
     fn newton_step(&self, p: &Profile) -> Vec<Vector3<f64>> {
         let n = self.zeta.len();
         let sq = self.s.sqrt();
         let pressure = self.pressure_term();
-        let avg = |v: &[f64], j: usize| 0.5 * (v[j] + v[j - 1]);
         let (mut b, mut d, mut c) = (
             vec![Matrix3::zeros(); n],
             vec![Matrix3::zeros(); n],
@@ -236,22 +328,25 @@ impl Station<'_> {
             d[j][(0, 0)] = 1.0;
             d[j][(0, 1)] = -k;
             rhs[j][0] = -(p.psi[j] - p.psi[j - 1] - k * (p.u[j] + p.u[j - 1]));
-            // (c)_j: momentum at the box centre (5.24c).
-            let (u_m, psi_m, e_m) = (avg(&p.u, j), avg(&p.psi, j), avg(&p.e, j));
-            let (u_up, psi_up) = (avg(&self.upstream.u, j), avg(&self.upstream.psi, j));
-            let (time, d_time) = match self.earlier {
-                Some((old, dt)) => ((u_m - avg(&old.u, j)) / dt, 1.0 / dt),
-                None => (0.0, 0.0),
-            };
-            let psi_s = (psi_m - psi_up) / self.ds;
-            let residual = time + u_m * (u_m - u_up) / self.ds
-                - e_m * psi_s
-                - pressure
-                - (p.e[j] - p.e[j - 1]) / (sq * h);
-            let du = 0.5 * (d_time + (2.0 * u_m - u_up) / self.ds);
-            let dpsi = -0.5 * e_m / self.ds;
-            let de = -0.5 * psi_s;
-            let dez = 1.0 / (sq * h);
+            // (c)_j: momentum at the box centre (5.24c; centred for the second-order scheme).
+            let u = self.box_terms(self.corners(p, |p| &p.u, j));
+            let psi = self.box_terms(self.corners(p, |p| &p.psi, j));
+            let e = self.box_terms(self.corners(p, |p| &p.e, j));
+            let (w, wt) = self.corner_weights();
+            // E_zeta / sqrt(s) at the box centre, each corner at its own station.
+            let slope = |p: &Profile, s: f64| (p.e[j] - p.e[j - 1]) / (h * s.sqrt());
+            let mut diffusion =
+                w[0] * slope(p, self.s) + w[1] * slope(self.upstream.p, self.upstream.s);
+            if let Some((old, old_up, _)) = self.earlier {
+                diffusion += w[2] * slope(old.p, old.s) + w[3] * slope(old_up.p, old_up.s);
+            }
+            let residual = u.d_t + u.centre * u.d_s - e.centre * psi.d_s - pressure - diffusion;
+            // Derivatives with respect to this station's values at the interval's ends.
+            let d_time = self.earlier.map_or(0.0, |(.., dt)| self.weight / dt);
+            let du = 0.5 * (d_time + w[0] * u.d_s + u.centre * wt / self.ds);
+            let dpsi = -0.5 * e.centre * wt / self.ds;
+            let de = -0.5 * w[0] * psi.d_s;
+            let dez = w[0] / (sq * h);
             for (m, sign) in [(&mut b[j], -1.0), (&mut d[j], 1.0)] {
                 m[(1, 0)] = dpsi;
                 m[(1, 1)] = du;
@@ -299,10 +394,10 @@ fn solve_block_tridiagonal(
 mod tests {
     use super::*;
 
-    fn steady_plate(stations: usize) -> BoundaryLayer {
-        let grid = Grid::new(0.01, 1.0, stations, 10.0, 60, 4.0);
+    fn steady_plate(stations: usize, scheme: Scheme) -> BoundaryLayer {
+        let grid = Grid::new(0.01, 1.0, stations, 10.0, 240, 4.0);
         let edge = vec![1.0; grid.s.len()];
-        let mut bl = BoundaryLayer::blasius_start(grid, &edge);
+        let mut bl = BoundaryLayer::blasius_start(grid, &edge, scheme);
         // Start away from the similarity solution: a thinner layer.
         for p in bl.profiles.iter_mut().skip(1) {
             p.e.iter_mut().for_each(|e| *e *= 1.1);
@@ -324,31 +419,40 @@ mod tests {
     }
 
     /// A steady flat plate in a uniform stream: E sqrt(s) = c_f sqrt(Re_x)/2 = 0.332 along the
-    /// plate (5.45), one-sided drag coefficient 2 int E ds / sqrt(Re) = 1.328 / sqrt(Re), and
-    /// the first-order s-differences' error halving with the station spacing.
+    /// plate (5.45) and the one-sided drag coefficient 2 int E ds / sqrt(Re) = 1.328 / sqrt(Re),
+    /// for both schemes; the s-differences' error falls at first and second order (240
+    /// zeta-intervals keep the zeta-error below the s-error).
     #[test]
     fn steady_flat_plate_is_blasius() {
-        let errors: Vec<f64> = [50, 100, 200]
-            .iter()
-            .map(|&n| worst_wall_shear_error(&steady_plate(n)))
-            .collect();
-        let bl = steady_plate(200);
-        let drag = 2.0 * bl.wall_shear_integral();
-        println!(
-            "E sqrt(s) worst error, 50/100/200 stations: {errors:?}; drag coefficient x sqrt(Re) {drag:.5}"
-        );
-        assert!(errors[2] < 0.005);
-        assert!((drag / 1.328 - 1.0).abs() < 0.01);
-        let order = (errors[1] / errors[2]).log2();
-        assert!((order - 1.0).abs() < 0.2, "observed order {order}");
+        for (scheme, order) in [(Scheme::FirstOrder, 1.0), (Scheme::SecondOrder, 2.0)] {
+            let errors: Vec<f64> = [50, 100, 200]
+                .iter()
+                .map(|&n| worst_wall_shear_error(&steady_plate(n, scheme)))
+                .collect();
+            let drag = 2.0 * steady_plate(200, scheme).wall_shear_integral();
+            let (observed, next) = (
+                (errors[0] / errors[1]).log2(),
+                (errors[1] / errors[2]).log2(),
+            );
+            println!(
+                "{scheme:?}: E sqrt(s) worst error, 50/100/200 stations: {errors:?} (orders {observed:.2}, {next:.2}); drag coefficient x sqrt(Re) {drag:.5}"
+            );
+            assert!(errors[2] < 0.005);
+            assert!((drag / 1.328 - 1.0).abs() < 0.01);
+            assert!(
+                (observed - order).abs() < 0.25,
+                "{scheme:?}: order {observed}"
+            );
+            assert!(next > order - 0.25, "{scheme:?}: next order {next}");
+        }
     }
 
     /// The unsteady path: a steady outer flow marched in time stays the steady solution, and
     /// a sudden 1% rise of the outer velocity raises the wall shear on the next level.
     #[test]
     fn unsteady_march_keeps_a_steady_layer() {
-        let steady = steady_plate(100);
-        let mut bl = steady_plate(100);
+        let steady = steady_plate(100, Scheme::SecondOrder);
+        let mut bl = steady_plate(100, Scheme::SecondOrder);
         let edge = vec![1.0; bl.grid.s.len()];
         for n in 1..=5 {
             bl.advance(&edge, Some(0.01), n as f64 * 0.01).unwrap();
