@@ -83,6 +83,7 @@ mod tests {
     #[test]
     fn wall_shear_is_blasius() {
         let b = Blasius::solve();
+        println!("f''(0) = {:.9}", b.fpp0);
         assert!((b.fpp0 - 0.332057).abs() < 1e-5, "{}", b.fpp0);
         // The displacement thickness: eta - f at the edge -> 1.7208.
         let edge = b.at(10.0);
