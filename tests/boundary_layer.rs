@@ -30,10 +30,13 @@ fn oscillation(
     let base = reduced(&steady);
     let dt = 2.0 * PI / omega / steps as f64;
     let edge_at = |t: f64| vec![1.0 + B * (omega * t).cos(); n];
-    let mut bl = BoundaryLayer::blasius_start(grid.clone(), &edge_at(0.0), scheme);
+    // Start where U equals its mean, from the mean flow's Blasius layer: a start at U = 1 + B
+    // leaves a mean-shear transient that relaxes only on the convective time s / U.
+    let t0 = PI / (2.0 * omega);
+    let mut bl = BoundaryLayer::blasius_start(grid.clone(), &edge_at(t0), scheme);
     let mut out = Vec::new();
     for k in 1..=steps * periods {
-        let t = k as f64 * dt;
+        let t = t0 + k as f64 * dt;
         bl.advance(&edge_at(t), Some(dt), t).unwrap();
         if k > steps * (periods - 1) {
             let osc = reduced(&bl)
@@ -88,11 +91,12 @@ fn small_frequency(scheme: Scheme, stations: usize, steps: usize) -> f64 {
 }
 
 /// Eq 5.42a: 0.332 + B (0.498 cos wt - 0.849 (w s) sin wt) for omega s < 0.3, both schemes.
-/// Not met: 4.6% (first order) and 4.4% (second) of the oscillation at omega s = 0.2, the
-/// same on 4x finer s or t grids, and growing like (omega s)^2 (1% at 0.06, 2% at 0.12):
-/// the gap looks like 5.42a's own truncation (first order in omega s), to be confirmed.
+/// Not met: 4.6% (first order) and 4.1% (second) of the oscillation at omega = 0.2, the same
+/// on 4x finer s or t grids; the gap depends on omega s alone (1.0-1.4% for omega s <= 0.05,
+/// 8% for omega s up to 0.3 at omega = 0.8), as the truncation of Lighthill's two-term
+/// small-frequency expansion would; to be confirmed against an exact linearised solution.
 #[test]
-#[ignore = "4.4-4.6% of the oscillation against 5.42a (anchor 3%); see the note on issue 5"]
+#[ignore = "4.1-4.6% of the oscillation against 5.42a (anchor 3%); see the note on issue 5"]
 fn small_frequency_matches_lighthill() {
     let errors: Vec<(Scheme, f64)> = [Scheme::FirstOrder, Scheme::SecondOrder]
         .into_iter()
@@ -103,10 +107,7 @@ fn small_frequency_matches_lighthill() {
 }
 
 /// Eq 5.42b: 0.332 + B (w s)^{1/2} cos(wt + pi/4) for omega s > 10, both schemes.
-/// Not met: 11.8% (first order), 54% (second order: the centred scheme goes wrong at high
-/// frequency, as the thesis' Crank-Nicolson version did).
 #[test]
-#[ignore = "11.8% / 54% of the oscillation against 5.42b (anchor 3%); see the note on issue 5"]
 fn large_frequency_matches_lighthill() {
     let omega = 100.0;
     let grid = Grid::new(0.01, 1.0, 200, 10.0, 80, 40.0);

@@ -139,7 +139,10 @@ impl BoundaryLayer {
                 zeta: &self.grid.zeta,
                 s,
                 ds: s - s_up,
-                weight: self.scheme.weight(),
+                // The first interval is backward-differenced whatever the scheme: centring on
+                // the quasi-steady inflow plane carried its error (wrong at high frequency)
+                // down the whole plate (5.42b: 44% against 1.0%).
+                weight: if i == 1 { 1.0 } else { self.scheme.weight() },
                 upstream: corner(&next[i - 1], edge[i - 1], s_up),
                 earlier: dt.map(|dt| {
                     (
