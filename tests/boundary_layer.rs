@@ -125,3 +125,39 @@ fn large_frequency_matches_lighthill() {
     println!("5.42b, largest error on the oscillation: {errors:?}");
     assert!(errors.iter().all(|(_, e)| *e < 0.03));
 }
+
+/// Self-convergence of the unsteady schemes: halving the station ratio and the time step
+/// together, the wall shear at the final time changes by factors that give the observed
+/// order (omega = 20, two periods, stations coinciding between grids). Not met for the
+/// second-order scheme: observed 0.54 (first order: 0.96).
+#[test]
+#[ignore = "unsteady second-order scheme converges at observed order 0.54, not 2; see issue 5"]
+fn unsteady_schemes_converge_at_their_order() {
+    let omega = 20.0;
+    for (scheme, order) in [(Scheme::FirstOrder, 1.0), (Scheme::SecondOrder, 2.0)] {
+        let finals: Vec<Vec<f64>> = [1usize, 2, 4]
+            .iter()
+            .map(|&r| {
+                let grid = Grid::new(0.01, 1.0, 40 * r + 1, 10.0, 80, 10.0);
+                let run = oscillation(&grid, scheme, omega, 50 * r, 2);
+                // Every r-th station is on the coarsest grid; keep those clear of the inflow.
+                let coarse = run.last().unwrap().1.iter().step_by(r);
+                coarse
+                    .zip(grid.s.iter().step_by(r))
+                    .filter(|(_, s)| **s >= 0.3)
+                    .map(|(v, _)| *v)
+                    .collect()
+            })
+            .collect();
+        let diff = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+        };
+        let (d1, d2) = (diff(&finals[0], &finals[1]), diff(&finals[1], &finals[2]));
+        let observed = (d1 / d2).log2();
+        println!("{scheme:?}: changes {d1:.3e}, {d2:.3e}: observed order {observed:.2}");
+        assert!((observed - order).abs() < 0.3, "{scheme:?}: {observed}");
+    }
+}
