@@ -138,6 +138,15 @@ impl Trial {
     }
 }
 
+/// What every trial frame of a step shares: the midline, the factored influence matrix and
+/// the trailing edge (body frame) at the shedding time t - k dt.
+struct StepContext {
+    samples: BodySamples,
+    influence: FactoredInfluence,
+    t_shed: f64,
+    shed_edge: crate::kinematics::PointMotion,
+}
+
 /// A simulation in progress: the case, its discretisation and the flow state.
 pub struct Simulation {
     pub case: Case,
@@ -199,13 +208,8 @@ impl Simulation {
 
     /// Solves the flow for the body carried by `frame`: bound and shed strengths, pressure
     /// jump, suction, forces and the body's inertia. Changes no state.
-    fn trial(
-        &self,
-        samples: &BodySamples,
-        influence: &FactoredInfluence,
-        frame: Frame,
-        shed_frame: Frame,
-    ) -> Trial {
+    fn trial(&self, step: &StepContext, frame: Frame, shed_frame: Frame) -> Trial {
+        let (samples, influence) = (&step.samples, &step.influence);
         let t = samples.t;
         let geom = BodyGeometry::new(&samples.in_frame(&frame));
         let mut wake_vel = self.wake.velocities(&self.kernel, &geom.colloc);
@@ -213,9 +217,7 @@ impl Simulation {
             let s = influence.solve_steady(&geom);
             (s, Vec2::zeros(), Vec::new(), vec![0.0; geom.n()])
         } else {
-            let t_shed = t - self.case.wake.k * self.dt;
-            let te = self.midline.h(self.case.body.l, t_shed);
-            let shed_at = shed_frame.apply(t_shed, te).pos;
+            let shed_at = shed_frame.apply(step.t_shed, step.shed_edge).pos;
             let s =
                 influence.solve_unsteady(&geom, &self.kernel, &wake_vel, shed_at, self.bound_total);
             for (v, &c) in wake_vel.iter_mut().zip(&geom.colloc) {
@@ -277,6 +279,13 @@ impl Simulation {
             &BodyGeometry::new(&samples.in_frame(&Frame::swimming(speed))),
             &self.kernel,
         );
+        let t_shed = t - self.case.wake.k * dt;
+        let ctx = StepContext {
+            samples,
+            influence,
+            t_shed,
+            shed_edge: self.midline.h(self.case.body.l, t_shed),
+        };
         let k = self.case.wake.k;
         // The trial frame for increment u, and its position at t - k dt (shed vortex).
         let frames = |u: Vector2<f64>| {
@@ -301,7 +310,7 @@ impl Simulation {
                 None => {
                     let (f0, s0) = frames(x0);
                     extra += 1;
-                    let first = self.trial(&samples, &influence, f0, s0);
+                    let first = self.trial(&ctx, f0, s0);
                     first.forces.force.norm().max(1e-12)
                 }
             };
@@ -311,7 +320,7 @@ impl Simulation {
             let mut residual = |x: &DVector<f64>| {
                 let u = Vector2::new(x[0], x[1]);
                 let (f, s) = frames(u);
-                let trial = self.trial(&samples, &influence, f, s);
+                let trial = self.trial(&ctx, f, s);
                 let r = trial.residuals();
                 trials.push((u, trial));
                 DVector::from_vec(vec![r[1] / scale[0], r[2] / scale[1]])
@@ -336,7 +345,7 @@ impl Simulation {
             )
         } else {
             let (f, s) = frames(Vector2::zeros());
-            (self.trial(&samples, &influence, f, s), 0, 0)
+            (self.trial(&ctx, f, s), 0, 0)
         };
         let not_finite = |quantity| Divergence::NotFinite { step, t, quantity };
         if !all_finite(&trial.strengths.bound) {
