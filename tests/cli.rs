@@ -1,6 +1,8 @@
 //! The command line end to end: run, inspect, export, bad input; recordings read back with
 //! the mcap crate and with Python's `mcap` package.
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Command, Output};
@@ -114,18 +116,7 @@ fn run_writes_a_recording_that_reads_back() {
 /// Python's `mcap` package reads the same file: topics, counts, schemas, cl values.
 #[test]
 fn python_mcap_reads_the_recording() {
-    let has_mcap = Command::new("python3")
-        .args(["-c", "import mcap"])
-        .status()
-        .is_ok_and(|s| s.success());
-    if !has_mcap {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must install Python's mcap package (.ci/run)"
-        );
-        eprintln!(
-            "SKIPPED: Python package `mcap` not installed (pip install -r tests/python/requirements.txt)"
-        );
+    if !common::required(common::python_has("mcap"), "Python's mcap package") {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -2,6 +2,8 @@
 //! an unreachable viewer. Reads .rrd files back with Python's rerun-sdk (installed by .ci/run).
 #![cfg(feature = "rerun")]
 
+mod common;
+
 use std::net::TcpListener;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
@@ -15,32 +17,8 @@ fn undulate(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
-/// True when the tool is there; outside CI a missing tool skips the test with a message.
-fn have(program: &str, check: &[&str], what: &str) -> bool {
-    let ok = Command::new(program)
-        .args(check)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    if !ok {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must install {what} (.ci/run)"
-        );
-        eprintln!(
-            "SKIPPED: {what} is not installed (pip install -r tests/python/requirements.txt)"
-        );
-    }
-    ok
-}
-
 fn have_rerun_sdk() -> bool {
-    have(
-        "python3",
-        &["-c", "import rerun"],
-        "Python rerun-sdk==0.36.3",
-    )
+    common::required(common::python_has("rerun"), "Python rerun-sdk==0.36.3")
 }
 
 fn rrd_report(path: &Path) -> serde_json::Value {
@@ -150,14 +128,7 @@ fn viewer_binary() -> Option<String> {
         .ok()?;
     let path = String::from_utf8(o.stdout).ok()?.trim().to_string();
     let found = o.status.success() && Path::new(&path).exists();
-    if !found {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must install rerun-sdk (.ci/run)"
-        );
-        eprintln!("SKIPPED: the rerun viewer is not installed (pip install rerun-sdk==0.36.3)");
-    }
-    found.then_some(path)
+    common::required(found, "the rerun viewer (rerun-sdk)").then_some(path)
 }
 
 /// Starts `rerun --save OUT --port P` headless and waits until it listens.

@@ -1,0 +1,28 @@
+//! Helpers shared by the integration tests.
+
+use std::process::{Command, Stdio};
+
+/// Whether a test's outside requirement `what` is met. Outside CI a missing one skips the
+/// test with a message; in CI (which installs everything, .ci/run) it fails the test.
+pub fn required(available: bool, what: &str) -> bool {
+    if !available {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install {what} (.ci/run)"
+        );
+        eprintln!(
+            "SKIPPED: {what} is not installed (pip install -r tests/python/requirements.txt)"
+        );
+    }
+    available
+}
+
+/// Whether Python can import `module`.
+pub fn python_has(module: &str) -> bool {
+    Command::new("python3")
+        .args(["-c", &format!("import {module}")])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
