@@ -2,15 +2,19 @@
 //! [`StepRecord`] per step handed to the sinks.
 
 use crate::Vec2;
+use crate::boundary_layer::body::{BodyLayer, Level, Sides};
+use crate::boundary_layer::keller::NotConverged;
 use crate::case::Case;
 use crate::flow::kernel::Kernel;
-use crate::flow::loads::{Forces, pressure_jump, suction_force, wedge};
+use crate::flow::loads::{
+    Forces, Friction, pressure_jump, side_velocities, suction_force, tangential_slip, wedge,
+};
 use crate::flow::panel2d::{BodyGeometry, FactoredInfluence, Panels, Strengths};
 use crate::flow::wake::Wake;
 use crate::kinematics::{BodySamples, Frame, Midline};
 use crate::recoil::{self, RecoilError};
 use crate::record::{Body, Loads, Recoil, Sink, StepRecord, messages};
-use nalgebra::{DMatrix, DVector, Vector2};
+use nalgebra::{DMatrix, DVector, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A run that stopped: a non-finite value, or a recoil that did not converge.
@@ -21,6 +25,13 @@ pub enum Divergence {
         step: u64,
         t: f64,
         quantity: &'static str,
+    },
+    #[error("at step {step} (t = {t})")]
+    BoundaryLayer {
+        step: u64,
+        t: f64,
+        #[source]
+        source: NotConverged,
     },
     #[error("at step {step} (t = {t})")]
     Recoil {
@@ -59,14 +70,14 @@ impl RunningSumHistory {
     }
 }
 
-/// Recoil parameters x = (R, Theta) at the last step and the last two increments. The unknown
-/// of each step is the increment u = x_k - x_{k-1}: rates and accelerations (eqs 3.17-3.18)
-/// are formed from increments, so they keep their precision when x itself is large.
+/// Recoil parameters x = (R_X, R, Theta) at the last step and the last two increments. The
+/// unknown of each step is the increment u = x_k - x_{k-1}: rates and accelerations (eqs
+/// 3.17-3.18) are formed from increments, so they keep their precision when x itself is large.
 #[derive(Clone, Default)]
 struct RecoilHistory {
-    last: Vector2<f64>,
-    d1: Vector2<f64>,
-    d2: Vector2<f64>,
+    last: Vector3<f64>,
+    d1: Vector3<f64>,
+    d2: Vector3<f64>,
     jacobian: Option<DMatrix<f64>>,
     /// Magnitude of the hydrodynamic force at the last recoil step (residual scale).
     force_scale: Option<f64>,
@@ -75,39 +86,43 @@ struct RecoilHistory {
 impl RecoilHistory {
     /// The frame for the trial increment `u`: x = x_{k-1} + u, dx/dt = (3u - d1) / 2dt and
     /// d2x/dt2 = (u - d1) / dt^2, the second-order backward differences of eqs 3.17-3.18.
-    fn frame(&self, speed: f64, u: Vector2<f64>, dt: f64) -> Frame {
+    fn frame(&self, speed: f64, u: Vector3<f64>, dt: f64) -> Frame {
         let x = self.last + u;
         let rate = (3.0 * u - self.d1) / (2.0 * dt);
         let accel = (u - self.d1) / (dt * dt);
         Frame {
             speed,
-            r: x[0],
-            r_dot: rate[0],
-            r_ddot: accel[0],
-            theta: x[1],
-            theta_dot: rate[1],
-            theta_ddot: accel[1],
+            r_x: x[0],
+            r_x_dot: rate[0],
+            r_x_ddot: accel[0],
+            r: x[1],
+            r_dot: rate[1],
+            r_ddot: accel[1],
+            theta: x[2],
+            theta_dot: rate[2],
+            theta_ddot: accel[2],
         }
     }
 
     /// The frame's position a fraction `back` of the step earlier (for the shed vortex).
-    fn frame_before(&self, speed: f64, u: Vector2<f64>, back: f64) -> Frame {
+    fn frame_before(&self, speed: f64, u: Vector3<f64>, back: f64) -> Frame {
         let x = self.last + (1.0 - back) * u;
         Frame {
             speed,
-            r: x[0],
-            theta: x[1],
+            r_x: x[0],
+            r: x[1],
+            theta: x[2],
             ..Default::default()
         }
     }
 
     /// First guess by quadratic extrapolation, x_k = 3x_{k-1} - 3x_{k-2} + x_{k-3} (eq 3.23),
     /// as the increment 2 d1 - d2.
-    fn extrapolate(&self) -> Vector2<f64> {
+    fn extrapolate(&self) -> Vector3<f64> {
         2.0 * self.d1 - self.d2
     }
 
-    fn push(&mut self, u: Vector2<f64>) {
+    fn push(&mut self, u: Vector3<f64>) {
         self.d2 = self.d1;
         self.d1 = u;
         self.last += u;
@@ -122,8 +137,13 @@ struct Trial {
     shed_at: Vec2,
     running_sums: Vec<f64>,
     dp: Vec<f64>,
+    /// Outer velocity relative to the body on each side at the collocation points (2.71).
+    side_velocity: Sides<Vec<f64>>,
+    /// The boundary layer's next level and its skin friction, once the layer has started.
+    layer: Option<(Level, Friction)>,
     forces: Forces,
-    /// Body inertia: d/dt of X momentum, Z momentum and angular momentum about X_0.
+    /// Body inertia: d/dt of X momentum, Z momentum and angular momentum about the frame
+    /// origin (the sections' rotational inertia included).
     inertia: [f64; 3],
 }
 
@@ -145,6 +165,8 @@ struct StepContext {
     influence: FactoredInfluence,
     t_shed: f64,
     shed_edge: crate::kinematics::PointMotion,
+    /// The last trial's boundary-layer level: Newton's start for the next trial's.
+    last_level: std::cell::RefCell<Option<Level>>,
 }
 
 /// A simulation in progress: the case, its discretisation and the flow state.
@@ -164,6 +186,10 @@ pub struct Simulation {
     recoil_start: Option<f64>,
     /// Mass of each panel, m_b at its midpoint times its length.
     panel_mass: Vec<f64>,
+    /// Depth l_Z = m_b of each panel's cross-section (eq 6.6).
+    depth: Vec<f64>,
+    layer: Option<BodyLayer>,
+    layer_start: Option<f64>,
 }
 
 fn running_sum(gamma: &[f64]) -> Vec<f64> {
@@ -185,11 +211,15 @@ impl Simulation {
     pub fn new(case: &Case) -> Result<Self, crate::case::CaseError> {
         let (dt, steps) = case.timing()?;
         let panels = Panels::new(case.body.n, case.body.panelling, case.body.l);
-        let panel_mass = (0..panels.n())
-            .map(|j| case.mass_per_length(panels.s_at(j, 0.5)) * panels.ds(j))
+        let depth: Vec<f64> = (0..panels.n())
+            .map(|j| case.mass_per_length(panels.s_at(j, 0.5)))
             .collect();
+        let panel_mass = (0..panels.n()).map(|j| depth[j] * panels.ds(j)).collect();
         Ok(Simulation {
             panel_mass,
+            depth,
+            layer: None,
+            layer_start: case.boundary_layer_start(),
             midline: case.midline(),
             sample_s: panels.sample_points(),
             panels,
@@ -207,8 +237,14 @@ impl Simulation {
     }
 
     /// Solves the flow for the body carried by `frame`: bound and shed strengths, pressure
-    /// jump, suction, forces and the body's inertia. Changes no state.
-    fn trial(&self, step: &StepContext, frame: Frame, shed_frame: Frame) -> Trial {
+    /// jump, suction, the boundary layer's next level and its friction, forces and the
+    /// body's inertia. Changes no state.
+    fn trial(
+        &self,
+        step: &StepContext,
+        frame: Frame,
+        shed_frame: Frame,
+    ) -> Result<Trial, NotConverged> {
         let (samples, influence) = (&step.samples, &step.influence);
         let t = samples.t;
         let geom = BodyGeometry::new(&samples.in_frame(&frame));
@@ -227,7 +263,19 @@ impl Simulation {
             let rate = self.history.rate(&sums, self.dt);
             (s, shed_at, sums, rate)
         };
-        let dp = pressure_jump(&geom, &self.kernel, &strengths.bound, &wake_vel, &rate);
+        let slip = tangential_slip(&geom, &self.kernel, &strengths.bound, &wake_vel);
+        let dp = pressure_jump(&geom, &slip, &strengths.bound, &rate);
+        let side_velocity = side_velocities(&geom, &slip, &strengths.bound);
+        let layer = match (&self.layer, &self.case.boundary_layer) {
+            (Some(layer), Some(cfg)) => {
+                let edge = self.edge_at_stations(cfg, &side_velocity);
+                let level = layer.level(edge, self.dt, t, step.last_level.borrow().as_ref())?;
+                step.last_level.replace(Some(level.clone()));
+                let friction = layer.friction(&level, &self.panels.s, &self.depth);
+                Some((level, friction))
+            }
+            _ => None,
+        };
         // The wake's velocity at the suction point, the vortex shed this step included.
         let wake_at = |p: Vec2| {
             self.wake.velocities(&self.kernel, &[p])[0]
@@ -241,30 +289,55 @@ impl Simulation {
             self.case.suction_fraction(),
         );
         let origin = frame.origin(t);
-        let forces = Forces::integrate(&geom, &dp, suction, origin);
+        let friction = layer.as_ref().map(|(_, f)| f);
+        let forces = Forces::integrate(&geom, &dp, suction, friction, origin);
         let inertia = self.inertia(&geom, origin);
-        Trial {
+        Ok(Trial {
             frame,
             geom,
             strengths,
             shed_at,
             running_sums,
             dp,
+            side_velocity,
+            layer,
             forces,
             inertia,
-        }
+        })
+    }
+
+    fn edge_at_stations(
+        &self,
+        cfg: &crate::boundary_layer::body::BoundaryLayerSection,
+        side_velocity: &Sides<Vec<f64>>,
+    ) -> Sides<Vec<f64>> {
+        BodyLayer::edge_at_stations(
+            cfg,
+            self.case.body.l,
+            self.case.speed(),
+            &self.panels.s_colloc(),
+            side_velocity,
+        )
     }
 
     /// Body inertia: integrals of m_b X'' and (X - X_0) ^ m_b X'' by the midpoint rule on the
-    /// panels (eqs 3.8, 3.10).
+    /// panels (eqs 3.8, 3.10), and the rate of change of the sections' own angular momentum,
+    /// m_b (l_Z^2 / 12) times the panel's angular acceleration (6.33, 6.45; negative in the
+    /// sense of [`wedge`]).
     fn inertia(&self, geom: &BodyGeometry, origin: Vec2) -> [f64; 3] {
         let mut out = [0.0; 3];
-        for (p, &dm) in geom.midpoints.iter().zip(&self.panel_mass) {
+        for (j, (p, &dm)) in geom.midpoints.iter().zip(&self.panel_mass).enumerate() {
             out[0] += dm * p.acc.x;
             out[1] += dm * p.acc.y;
-            out[2] += dm * wedge(p.pos - origin, p.acc);
+            out[2] += dm * wedge(p.pos - origin, p.acc) - self.section_spin(geom, j);
         }
         out
+    }
+
+    /// Rate of change of panel j's sections' angular momentum about their centres,
+    /// anticlockwise: m_j (l_Z^2 / 12) d^2 phi / dt^2.
+    fn section_spin(&self, geom: &BodyGeometry, j: usize) -> f64 {
+        self.panel_mass[j] * self.depth[j].powi(2) / 12.0 * geom.panel_angular_acceleration(j)
     }
 
     /// Advances one step: solve at t = (step + 1) dt (with the recoil once t >= t_r), record,
@@ -285,50 +358,79 @@ impl Simulation {
             influence,
             t_shed,
             shed_edge: self.midline.h(self.case.body.l, t_shed),
+            last_level: Default::default(),
         };
         let k = self.case.wake.k;
         // The trial frame for increment u, and its position at t - k dt (shed vortex).
-        let frames = |u: Vector2<f64>| {
+        let frames = |u: Vector3<f64>| {
             (
                 self.recoil.frame(speed, u, dt),
                 self.recoil.frame_before(speed, u, k),
             )
         };
+        let layer_error = |source| Divergence::BoundaryLayer { step, t, source };
         let active = self.recoil_start.is_some_and(|t_r| t >= t_r - 1e-9 * dt);
         let (trial, iterations, evaluations) = if active {
-            let tol = self.case.recoil.tolerance;
+            // Unknowns: (R, Theta), with the full recoil also R_X (indices into x).
+            let unknowns: &[usize] = if self.case.recoil.streamwise {
+                &[0, 1, 2]
+            } else {
+                &[1, 2]
+            };
             let opts = recoil::Options {
-                tolerance: tol,
+                tolerance: self.case.recoil.tolerance,
                 ..Default::default()
             };
-            let x0 = self.recoil.extrapolate();
+            let guess = self.recoil.extrapolate();
             // Residuals on the scale of the hydrodynamic force (the moment divided by the body
             // length): the last step's, or at the first recoil step the first guess's.
             let mut extra = 0;
             let force_scale = match self.recoil.force_scale {
                 Some(f) => f,
                 None => {
-                    let (f0, s0) = frames(x0);
+                    let (f0, s0) = frames(guess);
                     extra += 1;
-                    let first = self.trial(&ctx, f0, s0);
+                    let first = self.trial(&ctx, f0, s0).map_err(layer_error)?;
                     first.forces.force.norm().max(1e-12)
                 }
             };
-            let scale = Vector2::new(force_scale, force_scale * self.case.body.l);
-            // Every trial is kept, so the converged one need not be solved again.
-            let mut trials: Vec<(Vector2<f64>, Trial)> = Vec::new();
-            let mut residual = |x: &DVector<f64>| {
-                let u = Vector2::new(x[0], x[1]);
-                let (f, s) = frames(u);
-                let trial = self.trial(&ctx, f, s);
-                let r = trial.residuals();
-                trials.push((u, trial));
-                DVector::from_vec(vec![r[1] / scale[0], r[2] / scale[1]])
+            let scale = Vector3::new(force_scale, force_scale, force_scale * self.case.body.l);
+            let increment = |x: &DVector<f64>| {
+                let mut u = Vector3::zeros();
+                for (&i, &v) in unknowns.iter().zip(x.iter()) {
+                    u[i] = v;
+                }
+                u
             };
-            let x0 = DVector::from_column_slice(x0.as_slice());
-            let solved = recoil::solve(&mut residual, x0, self.recoil.jacobian.clone(), &opts)
-                .map_err(|source| Divergence::Recoil { step, t, source })?;
-            let u = Vector2::new(solved.x[0], solved.x[1]);
+            // Every trial is kept, so the converged one need not be solved again; a boundary
+            // layer that fails in a trial ends the step with its own error.
+            let mut trials: Vec<(Vector3<f64>, Trial)> = Vec::new();
+            let mut failed: Option<NotConverged> = None;
+            let mut residual = |x: &DVector<f64>| {
+                let u = increment(x);
+                let (f, s) = frames(u);
+                match self.trial(&ctx, f, s) {
+                    Ok(trial) => {
+                        let r = trial.residuals();
+                        trials.push((u, trial));
+                        DVector::from_iterator(
+                            unknowns.len(),
+                            unknowns.iter().map(|&i| r[i] / scale[i]),
+                        )
+                    }
+                    Err(e) => {
+                        failed.get_or_insert(e);
+                        DVector::from_element(unknowns.len(), f64::NAN)
+                    }
+                }
+            };
+            let x0 = DVector::from_iterator(unknowns.len(), unknowns.iter().map(|&i| guess[i]));
+            let solved = recoil::solve(&mut residual, x0, self.recoil.jacobian.clone(), &opts);
+            if let Some(e) = failed {
+                return Err(layer_error(e));
+            }
+            let solved = solved.map_err(|source| Divergence::Recoil { step, t, source })?;
+            let u = increment(&solved.x);
             let trial = trials
                 .into_iter()
                 .rev()
@@ -344,8 +446,8 @@ impl Simulation {
                 (solved.evaluations + extra) as u64,
             )
         } else {
-            let (f, s) = frames(Vector2::zeros());
-            (self.trial(&ctx, f, s), 0, 0)
+            let (f, s) = frames(Vector3::zeros());
+            (self.trial(&ctx, f, s).map_err(layer_error)?, 0, 0)
         };
         let not_finite = |quantity| Divergence::NotFinite { step, t, quantity };
         if !all_finite(&trial.strengths.bound) {
@@ -360,6 +462,7 @@ impl Simulation {
             self.history.push(trial.running_sums.clone());
         }
         let record = self.record(&trial, t, active, iterations, evaluations);
+        self.advance_layer(&trial, t);
         if self.case.wake.rollup {
             self.wake.roll_up(
                 &self.kernel,
@@ -382,6 +485,27 @@ impl Simulation {
         Ok(record)
     }
 
+    /// Keeps the converged trial's boundary-layer level, or starts the layer (quasi-steady
+    /// Blasius on this step's outer velocity) once t reaches its start time.
+    fn advance_layer(&mut self, trial: &Trial, t: f64) {
+        let Some(cfg) = &self.case.boundary_layer else {
+            return;
+        };
+        match (&mut self.layer, &trial.layer) {
+            (Some(layer), Some((level, _))) => layer.accept(level.clone()),
+            (None, _) if self.layer_start.is_some_and(|t0| t >= t0 - 1e-9 * self.dt) => {
+                let edge = self.edge_at_stations(cfg, &trial.side_velocity);
+                self.layer = Some(BodyLayer::start(
+                    cfg,
+                    self.case.speed(),
+                    self.case.body.l,
+                    &edge,
+                ));
+            }
+            _ => {}
+        }
+    }
+
     fn record(
         &self,
         trial: &Trial,
@@ -399,6 +523,7 @@ impl Simulation {
         let q = 0.5 * self.case.speed().powi(2) * self.case.body.l;
         let [inertia_x, inertia_z, inertia_moment] = trial.inertia;
         let [residual_x, residual_z, residual_moment] = trial.residuals();
+        let inviscid = forces.force - forces.drag;
         StepRecord {
             body: Body {
                 step,
@@ -428,12 +553,14 @@ impl Simulation {
                 sc,
                 dp: trial.dp.clone(),
                 gamma: trial.strengths.bound.clone(),
-                lift: forces.lift(),
-                thrust: forces.thrust(),
+                lift: inviscid.y,
+                thrust: -inviscid.x,
+                drag_x: forces.drag.x,
+                drag_z: forces.drag.y,
                 suction: forces.suction.norm(),
                 moment: forces.moment,
-                cl: forces.lift() / q,
-                ct: forces.thrust() / q,
+                cl: inviscid.y / q,
+                ct: -inviscid.x / q,
                 inertia_x,
                 inertia_z,
                 inertia_moment,
@@ -441,7 +568,8 @@ impl Simulation {
             recoil: Recoil {
                 step,
                 t,
-                r_x: 0.0,
+                r_x: trial.frame.r_x,
+                r_x_dot: trial.frame.r_x_dot,
                 r_z: trial.frame.r,
                 theta: trial.frame.theta,
                 r_z_dot: trial.frame.r_dot,
@@ -453,7 +581,32 @@ impl Simulation {
                 evaluations,
                 active,
             },
+            drag: self.drag_record(trial, t),
         }
+    }
+
+    /// The /drag message of a trial whose forces included the boundary layer.
+    fn drag_record(&self, trial: &Trial, t: f64) -> Option<messages::Drag> {
+        let ((level, friction), layer) = (trial.layer.as_ref()?, self.layer.as_ref()?);
+        let [upper, lower] = layer.drag_per_length(level);
+        let [backflow_upper, backflow_lower] = level.backflow();
+        Some(messages::Drag {
+            step: self.step,
+            t,
+            s: layer.stations(),
+            upper,
+            lower,
+            e_upper: level.wall_shear[0].clone(),
+            e_lower: level.wall_shear[1].clone(),
+            edge_upper: level.edge[0].clone(),
+            edge_lower: level.edge[1].clone(),
+            total: friction.drag.iter().sum(),
+            cd: friction.drag.iter().sum::<f64>()
+                / (0.5 * self.case.speed().powi(2) * self.case.body.l),
+            backflow: backflow_upper.iter().chain(&backflow_lower).any(|&b| b),
+            backflow_upper,
+            backflow_lower,
+        })
     }
 
     /// Runs all steps into the sinks. `on_step` sees every record (progress, summaries);

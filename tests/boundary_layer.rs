@@ -3,6 +3,7 @@
 
 use std::f64::consts::PI;
 use undulate::boundary_layer::keller::{BoundaryLayer, Grid, Scheme};
+use undulate::validate::lighthill::SmallFrequency;
 
 const B: f64 = 0.01;
 
@@ -72,38 +73,50 @@ fn worst_error(
     worst
 }
 
-fn small_frequency(scheme: Scheme, stations: usize, steps: usize) -> f64 {
-    let omega = 0.2;
-    let grid = Grid::new(0.01, 1.0, stations, 10.0, 60, 4.0);
-    let run = oscillation(&grid, scheme, omega, steps, 3);
-    worst_error(
-        &grid,
-        omega,
-        &run,
-        |x| x < 0.3,
-        |x, wt| {
-            (
-                0.498 * wt.cos() - 0.849 * x * wt.sin(),
-                0.498f64.hypot(0.849 * x),
-            )
-        },
+/// Worst error over three periods' last against `reference`, on 200 stations and 200 steps a
+/// period, over the stations with omega s below `limit`.
+fn small_frequency(
+    scheme: Scheme,
+    omega: f64,
+    limit: f64,
+    reference: impl Fn(f64, f64) -> (f64, f64),
+) -> f64 {
+    let grid = Grid::new(0.01, 1.0, 200, 10.0, 60, 4.0);
+    let run = oscillation(&grid, scheme, omega, 200, 3);
+    worst_error(&grid, omega, &run, |x| x < limit, reference)
+}
+
+/// Eq 5.42a: 0.332 + B (0.498 cos wt - 0.849 (w s) sin wt), Lighthill's two-term
+/// small-frequency form.
+fn lighthill_two_terms(x: f64, wt: f64) -> (f64, f64) {
+    (
+        0.498 * wt.cos() - 0.849 * x * wt.sin(),
+        0.498f64.hypot(0.849 * x),
     )
 }
 
-/// Eq 5.42a: 0.332 + B (0.498 cos wt - 0.849 (w s) sin wt) for omega s < 0.3, both schemes.
-/// Not met: 4.6% (first order) and 4.1% (second) of the oscillation at omega = 0.2, the same
-/// on 4x finer s or t grids; the gap depends on omega s alone (1.0-1.4% for omega s <= 0.05,
-/// 8% for omega s up to 0.3 at omega = 0.8), as the truncation of Lighthill's two-term
-/// small-frequency expansion would; to be confirmed against an exact linearised solution.
+/// Small reduced frequency, both schemes. Eq 5.42a is the first two terms of a series in
+/// i omega s (`validate::lighthill`: next coefficients -0.470, 0.368, ...), so 5.42a itself
+/// is 3.5% of the oscillation off at omega s = 0.2 and 7% at 0.3: no correct solution can
+/// meet it within 3% up to omega s = 0.3. Asserted instead: within 3% of the series carried
+/// to eight terms for omega s < 0.3, and within 3% of 5.42a where its truncation is below 1%
+/// (omega s < 0.1).
 #[test]
-#[ignore = "4.1-4.6% of the oscillation against 5.42a (anchor 3%); see the note on issue 5"]
 fn small_frequency_matches_lighthill() {
-    let errors: Vec<(Scheme, f64)> = [Scheme::FirstOrder, Scheme::SecondOrder]
-        .into_iter()
-        .map(|scheme| (scheme, small_frequency(scheme, 200, 200)))
-        .collect();
-    println!("5.42a, largest error on the oscillation: {errors:?}");
-    assert!(errors.iter().all(|(_, e)| *e < 0.03));
+    let series = SmallFrequency::new(8);
+    for scheme in [Scheme::FirstOrder, Scheme::SecondOrder] {
+        let full = small_frequency(scheme, 0.3, 0.3, |x, wt| series.oscillation(x, wt));
+        let two_terms = small_frequency(scheme, 0.1, 0.1, lighthill_two_terms);
+        let two_terms_to_03 = small_frequency(scheme, 0.3, 0.3, lighthill_two_terms);
+        println!(
+            "{scheme:?}: omega s < 0.3 against the 8-term series {full:.4}; against 5.42a: \
+             omega s < 0.1 {two_terms:.4}, omega s < 0.3 {two_terms_to_03:.4}"
+        );
+        assert!(
+            full < 0.03 && two_terms < 0.03,
+            "{scheme:?}: {full} {two_terms}"
+        );
+    }
 }
 
 /// Eq 5.42b: 0.332 + B (w s)^{1/2} cos(wt + pi/4) for omega s > 10, both schemes.
@@ -128,22 +141,31 @@ fn large_frequency_matches_lighthill() {
 
 /// Self-convergence of the unsteady schemes: halving the station ratio and the time step
 /// together, the wall shear at the final time changes by factors that give the observed
-/// order (omega = 20, two periods, stations coinciding between grids). Not met for the
-/// second-order scheme: observed 0.54 (first order: 0.96).
+/// order (omega = 20, stations coinciding between grids). Six periods: the start from the
+/// mean flow's Blasius layer is not a solution of the unsteady equations, and its transient
+/// (non-smooth in t at the start, so it converges slower) must first be carried off the
+/// plate; after two periods it was not, and the second-order scheme observed 0.54. The
+/// first-order scheme is still pre-asymptotic on the coarse pair (0.71 from 1-2-4), so its
+/// order is taken from the three finer levels.
 #[test]
-#[ignore = "unsteady second-order scheme converges at observed order 0.54, not 2; see issue 5"]
 fn unsteady_schemes_converge_at_their_order() {
     let omega = 20.0;
-    for (scheme, order) in [(Scheme::FirstOrder, 1.0), (Scheme::SecondOrder, 2.0)] {
-        let finals: Vec<Vec<f64>> = [1usize, 2, 4]
+    for (scheme, order, levels) in [
+        (Scheme::FirstOrder, 1.0, [2usize, 4, 8]),
+        (Scheme::SecondOrder, 2.0, [1, 2, 4]),
+    ] {
+        let coarsest = levels[0];
+        let finals: Vec<Vec<f64>> = levels
             .iter()
             .map(|&r| {
                 let grid = Grid::new(0.01, 1.0, 40 * r + 1, 10.0, 80, 10.0);
-                let run = oscillation(&grid, scheme, omega, 50 * r, 2);
-                // Every r-th station is on the coarsest grid; keep those clear of the inflow.
-                let coarse = run.last().unwrap().1.iter().step_by(r);
+                let run = oscillation(&grid, scheme, omega, 50 * r, 6);
+                // Every (r / coarsest)-th station is on the coarsest grid; keep those clear
+                // of the inflow.
+                let every = r / coarsest;
+                let coarse = run.last().unwrap().1.iter().step_by(every);
                 coarse
-                    .zip(grid.s.iter().step_by(r))
+                    .zip(grid.s.iter().step_by(every))
                     .filter(|(_, s)| **s >= 0.3)
                     .map(|(v, _)| *v)
                     .collect()

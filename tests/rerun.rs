@@ -75,6 +75,7 @@ fn rrd_holds_every_entity_once_per_step_and_the_mcap_cl() {
         CT,
         RECOIL_R,
         RECOIL_THETA,
+        RECOIL_RX,
     ] {
         let e = &report["entities"][format!("/{path}")];
         let steps: Vec<u64> = serde_json::from_value(e["steps"].clone())
@@ -83,6 +84,48 @@ fn rrd_holds_every_entity_once_per_step_and_the_mcap_cl() {
     }
     let cl: Vec<f64> = serde_json::from_value(report["cl"].clone()).unwrap();
     assert_eq!(cl, mcap_cl(&mcap));
+}
+
+/// A run with a boundary layer adds the skin-friction views from the step after the layer
+/// starts (t = T, step 100 of the eel), and the drag coefficient equals the MCAP's.
+#[test]
+fn rrd_shows_the_skin_friction_once_the_layer_starts() {
+    if !have_rerun_sdk() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (rrd, mcap) = (dir.path().join("e.rrd"), dir.path().join("e.mcap"));
+    let o = undulate(&[
+        "run",
+        "eel",
+        "--set",
+        "time.periods=1.1",
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--out",
+        mcap.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = rrd_report(&rrd);
+    use undulate::record::rerun_sink::entity::*;
+    for path in [FRICTION_UPPER, FRICTION_LOWER, CD] {
+        let steps: Vec<u64> =
+            serde_json::from_value(report["entities"][format!("/{path}")]["steps"].clone())
+                .unwrap_or_else(|_| panic!("no entity /{path}"));
+        assert_eq!(steps, (101..=110).collect::<Vec<_>>(), "/{path}");
+    }
+    let mut cd = Vec::new();
+    Recording::open(&mcap)
+        .unwrap()
+        .for_each_message(|topic, _, json| {
+            if topic == "/drag" {
+                cd.push(json["cd"].as_f64().unwrap());
+            }
+            Ok(())
+        })
+        .unwrap();
+    let rrd_cd: Vec<f64> = serde_json::from_value(report["cd"].clone()).unwrap();
+    assert_eq!(rrd_cd, cd);
 }
 
 #[test]
@@ -112,7 +155,7 @@ fn replay_of_the_mcap_equals_the_live_rrd() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (a, b) = (rrd_report(&live), rrd_report(&replayed));
-    assert_eq!(a["digest"].as_object().unwrap().len(), 9);
+    assert_eq!(a["digest"].as_object().unwrap().len(), 10);
     assert_eq!(a["digest"], b["digest"]);
 }
 

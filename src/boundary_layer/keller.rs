@@ -124,7 +124,22 @@ impl BoundaryLayer {
     /// outer velocity `edge` at the stations, marching in s from the quasi-steady Blasius
     /// solution at s_0 (Section 5.3.2); `t` only labels errors.
     pub fn advance(&mut self, edge: &[f64], dt: Option<f64>, t: f64) -> Result<(), NotConverged> {
-        let previous = std::mem::take(&mut self.profiles);
+        let next = self.solve(edge, dt, t, None)?;
+        self.accept(next, edge);
+        Ok(())
+    }
+
+    /// The next time level's profiles (as [`BoundaryLayer::advance`]) without changing the
+    /// layer: the recoil iterations try several outer velocities per step. Newton starts from
+    /// `guess` (a nearby solution of the same level) or else from the current level.
+    pub fn solve(
+        &self,
+        edge: &[f64],
+        dt: Option<f64>,
+        t: f64,
+        guess: Option<&[Profile]>,
+    ) -> Result<Vec<Profile>, NotConverged> {
+        let previous = &self.profiles;
         let mut next: Vec<Profile> = Vec::with_capacity(previous.len());
         next.push(quasi_steady(
             &self.blasius,
@@ -153,7 +168,7 @@ impl BoundaryLayer {
                 }),
                 edge: edge[i],
             };
-            let guess = previous[i].clone();
+            let guess = guess.map_or(&previous[i], |g| &g[i]).clone();
             let solved = station.solve(guess).map_err(|correction| NotConverged {
                 s: self.grid.s[i],
                 t,
@@ -161,9 +176,13 @@ impl BoundaryLayer {
             })?;
             next.push(solved);
         }
-        self.profiles = next;
+        Ok(next)
+    }
+
+    /// Makes `profiles`, solved for outer velocity `edge`, the current time level.
+    pub fn accept(&mut self, profiles: Vec<Profile>, edge: &[f64]) {
+        self.profiles = profiles;
         self.edge = edge.to_vec();
-        Ok(())
     }
 }
 

@@ -2,4 +2,5 @@
 //! solution and the Keller-box solver of the transformed equations (5.11-5.34).
 
 pub mod blasius;
+pub mod body;
 pub mod keller;

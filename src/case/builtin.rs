@@ -14,6 +14,12 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("builtin/anguilliform-recoil.toml"),
     ),
     ("saithe-2d", include_str!("builtin/saithe-2d.toml")),
+    (
+        "oscillating-bl",
+        include_str!("builtin/oscillating-bl.toml"),
+    ),
+    ("eel", include_str!("builtin/eel.toml")),
+    ("eel-recoil", include_str!("builtin/eel-recoil.toml")),
 ];
 
 /// The TOML text of the built-in case `name`.

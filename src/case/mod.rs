@@ -5,9 +5,12 @@ mod builtin;
 
 pub use builtin::{BUILTIN, builtin};
 
+use crate::boundary_layer::body::BoundaryLayerSection;
 use crate::flow::kernel::{CoreModel, Kernel};
 use crate::flow::panel2d::Panelling;
-use crate::kinematics::{Chopra, Envelope, Midline, PitchHeave, Translation, TravellingWave};
+use crate::kinematics::{
+    Chopra, Envelope, Midline, PitchHeave, Surge, Translation, TravellingWave,
+};
 use crate::spline::Spline;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -38,6 +41,9 @@ pub struct Case {
     pub suction: SuctionSection,
     #[serde(default)]
     pub recoil: RecoilSection,
+    /// The laminar boundary layer on both sides (Chapter 5); absent: no skin friction.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub boundary_layer: Option<BoundaryLayerSection>,
 }
 
 /// The body and its discretisation.
@@ -129,6 +135,14 @@ pub enum Motion {
         amplitude: Vec<f64>,
         phase: Vec<f64>,
     },
+    /// Plate at zero incidence in the oscillating stream U (1 + B cos omega t) (Section 5.4).
+    Surge {
+        #[serde(rename = "U", default = "one")]
+        speed: f64,
+        #[serde(rename = "B")]
+        amplitude: f64,
+        omega: f64,
+    },
     /// Chopra's large-amplitude heave, small angle of attack (eqs 2.111-2.115).
     Chopra {
         #[serde(rename = "U", default = "one")]
@@ -212,6 +226,10 @@ pub struct RecoilSection {
     /// hydrodynamic force and moment.
     #[serde(default = "default_recoil_tolerance")]
     pub tolerance: f64,
+    /// The full recoil (Section 5.6): also solve the streamwise recoil R_X so that the
+    /// streamwise force (skin friction included) balances the forward momentum.
+    #[serde(default)]
+    pub streamwise: bool,
 }
 
 impl Default for RecoilSection {
@@ -220,6 +238,7 @@ impl Default for RecoilSection {
             enabled: false,
             t_r_periods: 0.0,
             tolerance: default_recoil_tolerance(),
+            streamwise: false,
         }
     }
 }
@@ -399,6 +418,15 @@ impl Case {
                 }
                 positive("motion.omega", omega)?;
             }
+            &Motion::Surge {
+                speed,
+                amplitude,
+                omega,
+            } => {
+                positive("motion.U", speed)?;
+                in_range("motion.B", amplitude, -1.0, 1.0, "in (-1, 1)")?;
+                positive("motion.omega", omega)?;
+            }
             &Motion::Chopra {
                 speed,
                 h,
@@ -437,7 +465,47 @@ impl Case {
                 "recoil.enabled: recoil needs a periodic motion (t_r is in periods)".into(),
             ));
         }
+        if let Some(bl) = &self.boundary_layer {
+            positive("boundary_layer.Re", bl.re)?;
+            in_range(
+                "boundary_layer.s0",
+                bl.s0,
+                0.0,
+                1.0,
+                "in (0, 1) body lengths",
+            )?;
+            if !(3..=100_000).contains(&bl.stations) {
+                return Err(bad(
+                    "boundary_layer.stations",
+                    bl.stations,
+                    "an integer in [3, 100000]",
+                ));
+            }
+            if !(4..=10_000).contains(&bl.j) {
+                return Err(bad("boundary_layer.J", bl.j, "an integer in [4, 10000]"));
+            }
+            positive("boundary_layer.zeta_max", bl.zeta_max)?;
+            if !(bl.stretch.is_finite() && bl.stretch >= 1.0) {
+                return Err(bad(
+                    "boundary_layer.stretch",
+                    bl.stretch,
+                    "a finite number >= 1",
+                ));
+            }
+            non_negative("boundary_layer.t_start_over_T", bl.t_start_periods)?;
+            if self.is_steady() || self.midline().period().is_none() {
+                return Err(CaseError(
+                    "boundary_layer: needs a periodic motion (t_start is in periods)".into(),
+                ));
+            }
+        }
         self.timing().map(|_| ())
+    }
+
+    /// Start time of the boundary layer, if there is one.
+    pub fn boundary_layer_start(&self) -> Option<f64> {
+        let bl = self.boundary_layer.as_ref()?;
+        Some(bl.t_start_periods * self.midline().period()?)
     }
 
     /// Time step and number of steps, resolved from the [time] section.
@@ -501,6 +569,7 @@ impl Case {
             | Motion::PitchHeave { speed, .. }
             | Motion::Waving { speed, .. }
             | Motion::WavingTable { speed, .. }
+            | Motion::Surge { speed, .. }
             | Motion::Chopra { speed, .. } => speed,
         }
     }
@@ -566,6 +635,16 @@ impl Case {
                     amplitude: Spline::new(s, amplitude).expect("validated"),
                     phase: Spline::new(s, phase).expect("validated"),
                 },
+            }),
+            Motion::Surge {
+                speed,
+                amplitude,
+                omega,
+            } => Box::new(Surge {
+                length: l,
+                speed,
+                amplitude,
+                omega,
             }),
             Motion::Chopra {
                 speed,

@@ -21,22 +21,43 @@ fn bound_velocity_except_own(geom: &BodyGeometry, kernel: &Kernel, bound: &[f64]
         .collect()
 }
 
-/// Pressure jump dp = P(lower) - P(upper) at each collocation point (eq 2.47), given the
-/// wake's velocity there (shed vortex included) and d/dt of the running sum of Gamma.
-pub fn pressure_jump(
+/// Tangential velocity of the fluid relative to the body at each collocation point, the
+/// local velocity jump left out: (V_m + V_w - V_b) . tau (eqs 2.43, 2.47), given the wake's
+/// velocity there (shed vortex included).
+pub fn tangential_slip(
     geom: &BodyGeometry,
     kernel: &Kernel,
     bound: &[f64],
     wake_velocity: &[Vec2],
-    running_sum_rate: &[f64],
 ) -> Vec<f64> {
     let v_m = bound_velocity_except_own(geom, kernel, bound);
     (0..geom.n())
-        .map(|j| {
-            let slip = (v_m[j] + wake_velocity[j] - geom.colloc_vel[j]).dot(&geom.tangent[j]);
-            slip * bound[j] / geom.dl[j] + running_sum_rate[j]
-        })
+        .map(|j| (v_m[j] + wake_velocity[j] - geom.colloc_vel[j]).dot(&geom.tangent[j]))
         .collect()
+}
+
+/// Pressure jump dp = P(lower) - P(upper) at each collocation point (eq 2.47), from the
+/// tangential slip and d/dt of the running sum of Gamma.
+pub fn pressure_jump(
+    geom: &BodyGeometry,
+    slip: &[f64],
+    bound: &[f64],
+    running_sum_rate: &[f64],
+) -> Vec<f64> {
+    (0..geom.n())
+        .map(|j| slip[j] * bound[j] / geom.dl[j] + running_sum_rate[j])
+        .collect()
+}
+
+/// Tangential outer velocity relative to the body on the upper (+normal) and lower side of
+/// each collocation point, slip +- Gamma_j / (2 Delta l_j) (eq 2.71): the boundary layer's
+/// edge velocity (Section 5.3.3).
+pub fn side_velocities(geom: &BodyGeometry, slip: &[f64], bound: &[f64]) -> [Vec<f64>; 2] {
+    let jump = |j: usize| bound[j] / (2.0 * geom.dl[j]);
+    [
+        (0..geom.n()).map(|j| slip[j] + jump(j)).collect(),
+        (0..geom.n()).map(|j| slip[j] - jump(j)).collect(),
+    ]
 }
 
 /// Leading-edge suction force T_s = -pi rho C_s^2 tau_0 (eqs 2.74-2.75), with C_s taken a
@@ -57,30 +78,66 @@ pub fn suction_force(
     -PI * c_s * c_s * tau
 }
 
+/// Skin friction on each panel (Section 5.3, eq 5.22): the drag force along the tangent,
+/// (D+ + D-) integrated over the panel, and the couple of the two sides' drag about the
+/// centreline, (D+ - D-) l_Z / 2 integrated over the panel (Y-component, as [`wedge`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Friction {
+    pub drag: Vec<f64>,
+    pub couple: Vec<f64>,
+}
+
 /// Forces and moment on the body in the lab frame.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Forces {
-    /// Total hydrodynamic force (pressure jump plus suction).
+    /// Total hydrodynamic force (pressure jump, suction and skin friction).
     pub force: Vec2,
     /// Suction force vector.
     pub suction: Vec2,
-    /// Moment about the frame origin, Y-component of sum r ^ F (eq 3.9).
+    /// Skin-friction force vector (zero without a boundary layer).
+    pub drag: Vec2,
+    /// Moment about the frame origin, Y-component of sum r ^ F (eq 3.9), friction couples
+    /// included.
     pub moment: f64,
 }
 
+/// The force each panel carries, acting at its vortex point (its centre of pressure, Section
+/// 2.2): pressure jump dp_j Delta l_j n_j plus the drag along tau_j. The recoil conditions and
+/// the beam integrate these same forces.
+pub fn panel_forces(geom: &BodyGeometry, dp: &[f64], friction: Option<&Friction>) -> Vec<Vec2> {
+    (0..geom.n())
+        .map(|j| {
+            let drag = friction.map_or(0.0, |f| f.drag[j]);
+            dp[j] * geom.dl[j] * geom.normal[j] + drag * geom.tangent[j]
+        })
+        .collect()
+}
+
 impl Forces {
-    /// Sums panel forces dp_j Delta l_j n_j, acting at each panel's vortex point (its centre
-    /// of pressure, Section 2.2), and the suction at the nose (eqs 2.48-2.49, 3.9).
-    pub fn integrate(geom: &BodyGeometry, dp: &[f64], suction: Vec2, origin: Vec2) -> Self {
+    /// Sums the panel forces at the vortex points, the suction at the nose (eqs 2.48-2.49,
+    /// 3.9) and the friction couples.
+    pub fn integrate(
+        geom: &BodyGeometry,
+        dp: &[f64],
+        suction: Vec2,
+        friction: Option<&Friction>,
+        origin: Vec2,
+    ) -> Self {
         let mut f = Forces {
             force: suction,
             suction,
+            drag: Vec2::zeros(),
             moment: wedge(geom.nodes[0] - origin, suction),
         };
-        for (j, &dp_j) in dp.iter().enumerate() {
-            let fj = dp_j * geom.dl[j] * geom.normal[j];
+        for (j, fj) in panel_forces(geom, dp, friction).into_iter().enumerate() {
             f.force += fj;
             f.moment += wedge(geom.vortices[j] - origin, fj);
+        }
+        if let Some(fr) = friction {
+            for j in 0..geom.n() {
+                f.drag += fr.drag[j] * geom.tangent[j];
+                f.moment += fr.couple[j];
+            }
         }
         f
     }

@@ -84,9 +84,21 @@ pub struct BodyGeometry {
     pub colloc_vel: Vec<Vec2>,
     /// Motion of the panel midpoints (for the body's inertia).
     pub midpoints: Vec<PointMotion>,
+    /// Motion of the nodes (for the panels' rotation).
+    pub node_motion: Vec<PointMotion>,
 }
 
 impl BodyGeometry {
+    /// Angular acceleration of panel j's chord, d^2 phi/dt^2 with phi its angle anticlockwise
+    /// from +X, from the motion of its end nodes (for the sections' rotational inertia, 6.45).
+    pub fn panel_angular_acceleration(&self, j: usize) -> f64 {
+        let (a, b) = (self.node_motion[j], self.node_motion[j + 1]);
+        let (d, dv, da) = (b.pos - a.pos, b.vel - a.vel, b.acc - a.acc);
+        let cross = |p: Vec2, q: Vec2| p.x * q.y - p.y * q.x;
+        let d2 = d.norm_squared();
+        cross(d, da) / d2 - 2.0 * d.dot(&dv) * cross(d, dv) / (d2 * d2)
+    }
+
     /// Geometry from the lab-frame motion of [`Panels::sample_points`] (eqs 2.18-2.19).
     pub fn new(lab: &[PointMotion]) -> Self {
         let n = (lab.len() - 1) / 3;
@@ -99,6 +111,7 @@ impl BodyGeometry {
             dl: Vec::with_capacity(n),
             colloc_vel: lab[n + 1..=2 * n].iter().map(|p| p.vel).collect(),
             midpoints: lab[2 * n + 1..].to_vec(),
+            node_motion: lab[..=n].to_vec(),
             nodes,
         };
         for j in 0..n {

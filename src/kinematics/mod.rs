@@ -8,7 +8,7 @@
 mod plate;
 mod wave;
 
-pub use plate::{Chopra, PitchHeave, Translation};
+pub use plate::{Chopra, PitchHeave, Surge, Translation};
 pub use wave::{Envelope, TravellingWave};
 
 use crate::Vec2;
@@ -38,10 +38,14 @@ pub trait Midline: Send + Sync {
 }
 
 /// The rigid frame carrying the midline: forward swimming at speed U in -X plus the recoil
-/// translation R(t) (in Z) and rotation Theta(t) about the frame origin (eqs 3.13-3.15).
+/// translation R_X(t) (streamwise, Section 5.6), R(t) (in Z) and rotation Theta(t) about the
+/// frame origin (eqs 3.13-3.15).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Frame {
     pub speed: f64,
+    pub r_x: f64,
+    pub r_x_dot: f64,
+    pub r_x_ddot: f64,
     pub r: f64,
     pub r_dot: f64,
     pub r_ddot: f64,
@@ -59,13 +63,13 @@ impl Frame {
         }
     }
 
-    /// Origin of the body frame, X_0(t) + R k = (-U t, R): the mean nose position carried
-    /// sideways by the recoil translation. Moments are taken about it (see [`Frame::apply`]
+    /// Origin of the body frame, X_0(t) + R_X i + R k = (-U t + R_X, R): the mean nose
+    /// position carried by the recoil translation. Moments are taken about it (see [`Frame::apply`]
     /// and the note in `sim`): the thesis' fixed X_0 = (-U t, 0) (Section 3.3) makes the
     /// unbalanced streamwise force exert a moment R x (F_x - inertia) that grows with the
     /// recoil drift.
     pub fn origin(&self, t: f64) -> Vec2 {
-        Vec2::new(-self.speed * t, self.r)
+        Vec2::new(-self.speed * t + self.r_x, self.r)
     }
 
     /// Lab-frame motion of a body-frame point (eqs 3.13a-3.15b in matrix form:
@@ -78,8 +82,11 @@ impl Frame {
         let (w, wd) = (self.theta_dot, self.theta_ddot);
         PointMotion {
             pos: self.origin(t) + q(h.pos),
-            vel: Vec2::new(-self.speed, self.r_dot) + q(h.vel) + w * qj(h.pos),
-            acc: Vec2::new(0.0, self.r_ddot) + q(h.acc) + 2.0 * w * qj(h.vel) + wd * qj(h.pos)
+            vel: Vec2::new(-self.speed + self.r_x_dot, self.r_dot) + q(h.vel) + w * qj(h.pos),
+            acc: Vec2::new(self.r_x_ddot, self.r_ddot)
+                + q(h.acc)
+                + 2.0 * w * qj(h.vel)
+                + wd * qj(h.pos)
                 - w * w * q(h.pos),
         }
     }
@@ -123,6 +130,9 @@ mod tests {
         };
         let frame_at = |t: f64| Frame {
             speed: 1.0,
+            r_x: 0.05 * (1.5 * t).cos(),
+            r_x_dot: -0.075 * (1.5 * t).sin(),
+            r_x_ddot: -0.1125 * (1.5 * t).cos(),
             r: 0.1 * (3.0 * t).sin(),
             r_dot: 0.3 * (3.0 * t).cos(),
             r_ddot: -0.9 * (3.0 * t).sin(),

@@ -27,6 +27,36 @@ impl Midline for Translation {
     }
 }
 
+/// A plate at zero incidence in an oscillating stream U (1 + B cos omega t) (Section 5.4): in
+/// the frame swimming at U it surges, h_x = s - (U B / omega) sin omega t, so its velocity in
+/// the lab is -U (1 + B cos omega t).
+#[derive(Clone, Debug)]
+pub struct Surge {
+    pub length: f64,
+    pub speed: f64,
+    /// Relative amplitude B of the stream's oscillation.
+    pub amplitude: f64,
+    pub omega: f64,
+}
+
+impl Midline for Surge {
+    fn h(&self, s: f64, t: f64) -> PointMotion {
+        let (ub, w) = (self.speed * self.amplitude, self.omega);
+        let (sn, cs) = (w * t).sin_cos();
+        PointMotion {
+            pos: Vec2::new(s - ub / w * sn, 0.0),
+            vel: Vec2::new(-ub * cs, 0.0),
+            acc: Vec2::new(ub * w * sn, 0.0),
+        }
+    }
+    fn length(&self) -> f64 {
+        self.length
+    }
+    fn period(&self) -> Option<f64> {
+        Some(2.0 * PI / self.omega)
+    }
+}
+
 /// Small-amplitude pitching and heaving about the axis s = b (eqs 2.94-2.95):
 /// h_z = Re([A - iB(s - b)] e^{i omega t}), h_x = b + (s - b) sqrt(1 - B^2 sin^2 omega t).
 #[derive(Clone, Debug)]

@@ -89,7 +89,11 @@ impl Sink for McapSink {
         self.write(&schemas::BODY, t, &step.body)?;
         self.write(&schemas::WAKE, t, &step.wake)?;
         self.write(&schemas::LOADS, t, &step.loads)?;
-        self.write(&schemas::RECOIL, t, &step.recoil)
+        self.write(&schemas::RECOIL, t, &step.recoil)?;
+        if let Some(drag) = &step.drag {
+            self.write(&schemas::DRAG, t, drag)?;
+        }
+        Ok(())
     }
 
     fn finish(&mut self) -> anyhow::Result<()> {

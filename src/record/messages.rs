@@ -66,11 +66,17 @@ pub struct Loads {
     pub lift: f64,
     /// Total hydrodynamic force in -X (pressure jump plus suction), per unit span (eq 2.49).
     pub thrust: f64,
+    /// X component of the skin friction (positive: drag, opposing the swimming in -X); 0
+    /// without a boundary layer.
+    pub drag_x: f64,
+    /// Z component of the skin friction.
+    pub drag_z: f64,
     /// Magnitude of the leading-edge suction force (eq 2.74).
     pub suction: f64,
-    /// Moment of the hydrodynamic forces about the body frame's origin (-Ut, R), the mean
-    /// nose position carried by the lateral recoil R (without recoil: (-Ut, 0) as in eq 3.9);
-    /// Y-component of r ^ F with r = (X, Z) relative to it.
+    /// Moment of the hydrodynamic forces (skin friction and its couple included) about the
+    /// body frame's origin (-Ut + R_X, R), the mean nose position carried by the recoil
+    /// translation (without recoil: (-Ut, 0) as in eq 3.9); Y-component of r ^ F with
+    /// r = (X, Z) relative to it.
     pub moment: f64,
     /// Lift coefficient lift / (0.5 rho U^2 l).
     pub cl: f64,
@@ -81,7 +87,7 @@ pub struct Loads {
     /// Rate of change of the body's Z momentum, integral of m_b Z'' ds.
     pub inertia_z: f64,
     /// Rate of change of the body's angular momentum about the same point as `moment`,
-    /// integral of (X - X_0) ^ m_b X'' ds.
+    /// integral of (X - X_0) ^ m_b X'' ds plus the sections' own m_b dH_2/dt (6.24b).
     pub inertia_moment: f64,
 }
 
@@ -91,8 +97,10 @@ pub struct Loads {
 pub struct Recoil {
     pub step: u64,
     pub t: f64,
-    /// Streamwise recoil translation R_X (0 until the full recoil is built).
+    /// Streamwise recoil translation R_X (Section 5.6; 0 unless `recoil.streamwise`).
     pub r_x: f64,
+    /// dR_X/dt: the change of swimming speed (eq 3.17).
+    pub r_x_dot: f64,
     /// Lateral recoil translation R (eq 3.13b).
     pub r_z: f64,
     /// Recoil rotation Theta of the body frame about its origin, radians (eq 3.13).
@@ -101,8 +109,8 @@ pub struct Recoil {
     pub r_z_dot: f64,
     /// dTheta/dt (eq 3.17).
     pub theta_dot: f64,
-    /// X-force residual: hydrodynamic force minus the body's rate of change of momentum
-    /// (not balanced by the lateral recoil; balancing it needs the drag, Section 5.6).
+    /// X-force residual: hydrodynamic force (skin friction included) minus the body's rate
+    /// of change of momentum (eq 5.47a; balanced only by the full recoil).
     pub residual_x: f64,
     /// Z-force residual, hydrodynamic minus inertial (eq 3.8), after solving.
     pub residual_z: f64,
@@ -117,6 +125,42 @@ pub struct Recoil {
     pub active: bool,
 }
 
+/// Skin friction from the boundary layer on both sides at one step (topic /drag, Chapter 5);
+/// written from the step after the layer starts.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "undulate.Drag")]
+pub struct Drag {
+    pub step: u64,
+    pub t: f64,
+    /// Arc length of each boundary-layer station (s_0 to the tail).
+    pub s: Vec<f64>,
+    /// Drag per unit length D+ on the upper (+normal) side, on rho U^2 (eq 5.22).
+    pub upper: Vec<f64>,
+    /// Drag per unit length D- on the lower side.
+    pub lower: Vec<f64>,
+    /// Wall shear E(zeta = 0) on the upper side, boundary-layer units (eq 5.14b);
+    /// E sqrt(s / l) is c_f sqrt(Re_s) / 2 (eq 5.45).
+    pub e_upper: Vec<f64>,
+    /// Wall shear on the lower side.
+    pub e_lower: Vec<f64>,
+    /// Outer velocity on U relative to the body on the upper side at each station (2.71).
+    pub edge_upper: Vec<f64>,
+    /// Outer velocity on the lower side.
+    pub edge_lower: Vec<f64>,
+    /// Total skin friction along the body, integral of D+ + D- over 0 <= s <= l (quasi-steady
+    /// Blasius ahead of s_0), per unit span.
+    pub total: f64,
+    /// Drag coefficient total / (0.5 rho U^2 l).
+    pub cd: f64,
+    /// Whether any station on either side has backflow (reversed outer velocity, negative
+    /// wall shear or reversed flow across the layer).
+    pub backflow: bool,
+    /// Backflow at each station on the upper side.
+    pub backflow_upper: Vec<bool>,
+    /// Backflow at each station on the lower side.
+    pub backflow_lower: Vec<bool>,
+}
+
 /// Everything the solver says about one step; sinks pick what they write.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StepRecord {
@@ -124,6 +168,8 @@ pub struct StepRecord {
     pub wake: Wake,
     pub loads: Loads,
     pub recoil: Recoil,
+    /// Present once the boundary layer exerts drag.
+    pub drag: Option<Drag>,
 }
 
 impl StepRecord {

@@ -26,6 +26,7 @@ pub fn replay(rec: &Recording, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<u6
             t if t == schemas::WAKE.topic => parts.wake = Some(serde_json::from_slice(data)?),
             t if t == schemas::LOADS.topic => parts.loads = Some(serde_json::from_slice(data)?),
             t if t == schemas::RECOIL.topic => parts.recoil = Some(serde_json::from_slice(data)?),
+            t if t == schemas::DRAG.topic => parts.drag = Some(serde_json::from_slice(data)?),
             _ => {}
         }
         Ok(())
@@ -54,6 +55,7 @@ struct Parts {
     wake: Option<super::Wake>,
     loads: Option<super::Loads>,
     recoil: Option<super::Recoil>,
+    drag: Option<super::Drag>,
 }
 
 fn emit(step: u64, p: Parts, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<()> {
@@ -63,6 +65,7 @@ fn emit(step: u64, p: Parts, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<()> 
         wake: p.wake.with_context(|| missing(schemas::WAKE.topic))?,
         loads: p.loads.with_context(|| missing(schemas::LOADS.topic))?,
         recoil: p.recoil.with_context(|| missing(schemas::RECOIL.topic))?,
+        drag: p.drag,
     };
     for s in sinks.iter_mut() {
         s.record(&record)?;

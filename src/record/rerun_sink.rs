@@ -35,6 +35,13 @@ pub mod entity {
     pub const CT: &str = "coefficients/ct";
     pub const RECOIL_R: &str = "recoil/r_z";
     pub const RECOIL_THETA: &str = "recoil/theta";
+    pub const RECOIL_RX: &str = "recoil/r_x";
+    /// Reduced skin friction E sqrt(s / l) (eq 5.45) on each side, once the boundary layer
+    /// exerts drag.
+    pub const FRICTION_UPPER: &str = "viscous/upper";
+    pub const FRICTION_LOWER: &str = "viscous/lower";
+    /// Drag coefficient: total skin friction / (0.5 rho U^2 l).
+    pub const CD: &str = "coefficients/cd";
 }
 
 /// Streams step records to Rerun. A failing viewer never stops the run: the first error is
@@ -143,6 +150,33 @@ impl RerunSink {
         rec.log(CT, &rerun::Scalars::new([ld.ct]))?;
         rec.log(RECOIL_R, &rerun::Scalars::new([r.recoil.r_z]))?;
         rec.log(RECOIL_THETA, &rerun::Scalars::new([r.recoil.theta]))?;
+        rec.log(RECOIL_RX, &rerun::Scalars::new([r.recoil.r_x]))?;
+        if let Some(d) = &r.drag {
+            let reduced = |e: &[f64]| -> Vec<f64> {
+                e.iter()
+                    .zip(&d.s)
+                    .map(|(e, s)| e * (s / l).sqrt())
+                    .collect()
+            };
+            for (path, e, colour) in [
+                (
+                    FRICTION_UPPER,
+                    &d.e_upper,
+                    rerun::Color::from_rgb(220, 60, 40),
+                ),
+                (
+                    FRICTION_LOWER,
+                    &d.e_lower,
+                    rerun::Color::from_rgb(40, 90, 220),
+                ),
+            ] {
+                rec.log(
+                    path,
+                    &rerun::LineStrips2D::new([up(&d.s, &reduced(e))]).with_colors([colour]),
+                )?;
+            }
+            rec.log(CD, &rerun::Scalars::new([d.cd]))?;
+        }
         Ok(())
     }
 }
@@ -161,8 +195,11 @@ fn layout() -> Blueprint {
             TimeSeriesView::new("force coefficients")
                 .with_origin("/coefficients")
                 .into(),
-            TimeSeriesView::new("recoil R, Theta")
+            TimeSeriesView::new("recoil R_X, R, Theta")
                 .with_origin("/recoil")
+                .into(),
+            Spatial2DView::new("skin friction E sqrt(s) (up; upper side red, lower blue)")
+                .with_origin("/viscous")
                 .into(),
         ])
         .into(),

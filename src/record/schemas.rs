@@ -1,6 +1,6 @@
 //! JSON Schemas of the message types, one file per topic under `schemas/`.
 
-use super::messages::{Body, Loads, Recoil, Wake};
+use super::messages::{Body, Drag, Loads, Recoil, Wake};
 use schemars::{JsonSchema, schema_for};
 use std::path::Path;
 
@@ -37,6 +37,12 @@ pub const RECOIL: Topic = Topic {
     file: "recoil.json",
 };
 
+pub const DRAG: Topic = Topic {
+    topic: "/drag",
+    schema_name: "undulate.Drag",
+    file: "drag.json",
+};
+
 /// Every topic with its generated schema text.
 pub fn all() -> Vec<(Topic, String)> {
     vec![
@@ -44,6 +50,7 @@ pub fn all() -> Vec<(Topic, String)> {
         (WAKE, pretty::<Wake>()),
         (LOADS, pretty::<Loads>()),
         (RECOIL, pretty::<Recoil>()),
+        (DRAG, pretty::<Drag>()),
     ]
 }
 

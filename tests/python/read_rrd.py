@@ -1,5 +1,6 @@
 """Reads a .rrd written by undulate with rerun-sdk's RrdReader and prints a JSON report: per
-entity the number of rows and the steps logged, the coefficients/cl values in step order, and
+entity the number of rows and the steps logged, the coefficients/cl and coefficients/cd values
+in step order, and
 a digest of each entity's data (row ids and wall-clock log_time left out, so a live run, a
 streamed copy and a replay can be compared)."""
 import hashlib
@@ -7,7 +8,17 @@ import json
 import sys
 from collections import defaultdict
 
+import pyarrow as pa
 import rerun as rr
+
+
+def values(column):
+    """Python values of a column; durations (sim_time) as integer nanoseconds, which
+    datetime.timedelta cannot hold."""
+    if pa.types.is_duration(column.type):
+        column = column.cast(pa.int64())
+    return column.to_pylist()
+
 
 rows = defaultdict(list)
 for chunk in rr.experimental.RrdReader(sys.argv[1]).stream():
@@ -15,11 +26,11 @@ for chunk in rr.experimental.RrdReader(sys.argv[1]).stream():
     names = [n for n in batch.schema.names if n not in ("rerun.controls.RowId", "log_time")]
     if "step" not in names:
         continue
-    columns = {n: batch.column(batch.schema.names.index(n)).to_pylist() for n in names}
+    columns = {n: values(batch.column(batch.schema.names.index(n))) for n in names}
     for i in range(batch.num_rows):
         rows[str(chunk.entity_path)].append({n: columns[n][i] for n in names})
 
-report = {"entities": {}, "digest": {}, "cl": []}
+report = {"entities": {}, "digest": {}, "cl": [], "cd": []}
 for path, entity_rows in rows.items():
     entity_rows.sort(key=lambda r: r["step"])
     report["entities"][path] = {
@@ -28,6 +39,7 @@ for path, entity_rows in rows.items():
     }
     text = json.dumps(entity_rows, sort_keys=True, default=str)
     report["digest"][path] = hashlib.sha256(text.encode()).hexdigest()
-    if path == "/coefficients/cl":
-        report["cl"] = [r["Scalars:scalars"][0] for r in entity_rows]
+    for name in ("cl", "cd"):
+        if path == f"/coefficients/{name}":
+            report[name] = [r["Scalars:scalars"][0] for r in entity_rows]
 print(json.dumps(report))
