@@ -490,6 +490,22 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
             evals.iter().sum::<f64>() / evals.len() as f64
         );
     }
+    if let Some(t0) = case.boundary_layer_start() {
+        // Steps after the layer's start exert drag: time them against the inviscid run.
+        let (dt, _) = case.timing().map_err(UsageError::from)?;
+        let first = (t0 / dt).round() as usize + 1;
+        let mut inviscid = case.clone();
+        inviscid.boundary_layer = None;
+        let without = best(&inviscid)?;
+        let after = |run: &[(f64, bool, u64)]| -> Vec<f64> {
+            run.iter().skip(first).map(|s| s.0).collect()
+        };
+        let (with_ms, without_ms) = (ms(&after(&bare)), ms(&after(&without)));
+        println!(
+            "boundary layer: {with_ms:.3} ms against {without_ms:.3} ms for the same steps without it: {:.3} ms/step for both sides",
+            with_ms - without_ms
+        );
+    }
     let steps = bare.len() as f64;
     let sink_ms = |sink: Box<dyn Sink>| -> anyhow::Result<f64> {
         let spent = Arc::new(std::sync::Mutex::new(0.0));

@@ -14,7 +14,7 @@ use crate::flow::wake::Wake;
 use crate::kinematics::{BodySamples, Frame, Midline};
 use crate::recoil::{self, RecoilError};
 use crate::record::{Body, Loads, Recoil, Sink, StepRecord, messages};
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DVector, Vector3};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A run that stopped: a non-finite value, or a recoil that did not converge.
@@ -78,7 +78,6 @@ struct RecoilHistory {
     last: Vector3<f64>,
     d1: Vector3<f64>,
     d2: Vector3<f64>,
-    jacobian: Option<DMatrix<f64>>,
     /// Magnitude of the hydrodynamic force at the last recoil step (residual scale).
     force_scale: Option<f64>,
 }
@@ -425,7 +424,10 @@ impl Simulation {
                 }
             };
             let x0 = DVector::from_iterator(unknowns.len(), unknowns.iter().map(|&i| guess[i]));
-            let solved = recoil::solve(&mut residual, x0, self.recoil.jacobian.clone(), &opts);
+            // A fresh finite-difference Jacobian every step: carrying the last step's
+            // Broyden-updated one cost more residuals (eel-recoil 8.4 against 6.1 a step,
+            // saithe-2d 5.3 against 5.0).
+            let solved = recoil::solve(&mut residual, x0, None, &opts);
             if let Some(e) = failed {
                 return Err(layer_error(e));
             }
@@ -437,7 +439,6 @@ impl Simulation {
                 .find(|(x, _)| *x == u)
                 .map(|(_, trial)| trial)
                 .expect("the solution was evaluated");
-            self.recoil.jacobian = Some(solved.jacobian);
             self.recoil.force_scale = Some(trial.forces.force.norm().max(1e-12));
             self.recoil.push(u);
             (
