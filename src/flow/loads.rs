@@ -152,3 +152,42 @@ impl Forces {
         -self.force.x
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flow::kernel::CoreModel;
+    use crate::flow::panel2d::{FactoredInfluence, Panelling, Panels};
+    use crate::kinematics::{BodySamples, Frame, Translation};
+
+    /// On the steady plate at incidence alpha (nose up, lift +Z) the upper, +normal side is
+    /// the fast one: its outer velocity is U cos(alpha) + gamma / 2 with thin-aerofoil theory's
+    /// gamma = 2 U alpha sqrt((1 - x) / x), the lower side's U cos(alpha) - gamma / 2.
+    #[test]
+    fn upper_side_is_the_fast_side_of_a_lifting_plate() {
+        let alpha: f64 = 0.05;
+        let mid = Translation { length: 1.0, alpha };
+        let panels = Panels::new(80, Panelling::Uniform, 1.0);
+        let samples = BodySamples::new(&mid, panels.sample_points(), 0.0);
+        let geom = BodyGeometry::new(&samples.in_frame(&Frame::swimming(1.0)));
+        let kernel = Kernel {
+            model: CoreModel::Rankine,
+            radius: 1e-9,
+        };
+        let bound = FactoredInfluence::new(&geom, &kernel).solve_steady(&geom).bound;
+        let slip = tangential_slip(&geom, &kernel, &bound, &vec![Vec2::zeros(); geom.n()]);
+        let [upper, lower] = side_velocities(&geom, &slip, &bound);
+        let mut worst: f64 = 0.0;
+        for (j, &s) in panels.s_colloc().iter().enumerate() {
+            if (0.2..0.8).contains(&s) {
+                let half_jump = alpha * ((1.0 - s) / s).sqrt();
+                worst = worst
+                    .max((upper[j] - (alpha.cos() + half_jump)).abs() / half_jump)
+                    .max((lower[j] - (alpha.cos() - half_jump)).abs() / half_jump);
+                assert!(upper[j] > lower[j]);
+            }
+        }
+        println!("largest side-velocity error on the half jump: {worst:.4}");
+        assert!(worst < 0.05, "{worst}");
+    }
+}
