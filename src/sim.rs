@@ -2,12 +2,14 @@
 //! [`StepRecord`] per step handed to the sinks.
 
 use crate::Vec2;
+use crate::beam::{self, BeamLoads, PointLoad};
 use crate::boundary_layer::body::{BodyLayer, Level, Sides};
 use crate::boundary_layer::keller::NotConverged;
 use crate::case::Case;
 use crate::flow::kernel::Kernel;
 use crate::flow::loads::{
-    Forces, Friction, pressure_jump, side_velocities, suction_force, tangential_slip, wedge,
+    Forces, Friction, panel_forces, pressure_jump, side_velocities, suction_force, tangential_slip,
+    wedge,
 };
 use crate::flow::panel2d::{BodyGeometry, FactoredInfluence, Panels, Strengths};
 use crate::flow::wake::Wake;
@@ -583,6 +585,78 @@ impl Simulation {
                 active,
             },
             drag: self.drag_record(trial, t),
+            beam: self
+                .case
+                .beam
+                .as_ref()
+                .map(|b| self.beam_record(trial, t, b.model)),
+        }
+    }
+
+    /// The loads on the beam: exactly the panel forces, inertia, suction and couples the
+    /// recoil conditions sum (so the tail values are minus the recoil residuals).
+    fn beam_loads(&self, trial: &Trial) -> BeamLoads {
+        let geom = &trial.geom;
+        let friction = trial.layer.as_ref().map(|(_, f)| f);
+        let forces = panel_forces(geom, &trial.dp, friction);
+        let mut out = BeamLoads {
+            nodes: geom.nodes.clone(),
+            s: self.panels.s.clone(),
+            nose: trial.forces.suction,
+            ..Default::default()
+        };
+        for (j, &force) in forces.iter().enumerate() {
+            let mid = geom.midpoints[j];
+            out.loads.push(vec![
+                PointLoad {
+                    point: geom.vortices[j],
+                    s: self.panels.s_at(j, 0.25),
+                    force,
+                },
+                PointLoad {
+                    point: mid.pos,
+                    s: self.panels.s_at(j, 0.5),
+                    force: -self.panel_mass[j] * mid.acc,
+                },
+            ]);
+            // m_b dH_2/dt in the sense of `wedge` is minus the anticlockwise spin.
+            let spin = -self.section_spin(geom, j);
+            out.spin.push(spin);
+            out.couples
+                .push(friction.map_or(0.0, |f| f.couple[j]) - spin);
+        }
+        out
+    }
+
+    fn beam_record(&self, trial: &Trial, t: f64, model: beam::BeamModel) -> messages::Beam {
+        let geom = &trial.geom;
+        let sol = self.beam_loads(trial).solve(model, &geom.normal);
+        let (angle, rate): (Vec<f64>, Vec<f64>) =
+            (0..geom.n()).map(|j| geom.panel_angle(j)).unzip();
+        let (kappa, kappa_dot) = beam::curvature(&angle, &rate, &geom.dl);
+        let power: Vec<f64> = sol.m.iter().zip(&kappa_dot).map(|(m, k)| m * k).collect();
+        let s = &self.panels.s;
+        let power_total = (1..s.len())
+            .map(|k| 0.5 * (power[k] + power[k - 1]) * (s[k] - s[k - 1]))
+            .sum();
+        let last = s.len() - 1;
+        messages::Beam {
+            step: self.step,
+            t,
+            model: serde_json::to_value(model)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default(),
+            s: s.clone(),
+            tail_m: sol.m[last],
+            tail_f: sol.f[last],
+            tail_g: sol.g[last],
+            m: sol.m,
+            f: sol.f,
+            g: sol.g,
+            kappa,
+            power,
+            power_total,
         }
     }
 

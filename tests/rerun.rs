@@ -114,6 +114,12 @@ fn rrd_shows_the_skin_friction_once_the_layer_starts() {
                 .unwrap_or_else(|_| panic!("no entity /{path}"));
         assert_eq!(steps, (101..=110).collect::<Vec<_>>(), "/{path}");
     }
+    // Without a beam in the case there is no bending-moment view.
+    assert!(
+        report["entities"]
+            .get(format!("/{BENDING_MOMENT}"))
+            .is_none()
+    );
     let mut cd = Vec::new();
     Recording::open(&mcap)
         .unwrap()
@@ -126,6 +132,35 @@ fn rrd_shows_the_skin_friction_once_the_layer_starts() {
         .unwrap();
     let rrd_cd: Vec<f64> = serde_json::from_value(report["cd"].clone()).unwrap();
     assert_eq!(rrd_cd, cd);
+}
+
+/// A case with a beam adds the bending moment (a bar chart over s) and the mechanical power
+/// at every step.
+#[test]
+fn rrd_shows_the_bending_moment_of_a_beam_case() {
+    if !have_rerun_sdk() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("b.rrd");
+    let o = undulate(&[
+        "run",
+        "beam-small",
+        "--set",
+        "time.periods=0.3",
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--no-mcap",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = rrd_report(&rrd);
+    use undulate::record::rerun_sink::entity::*;
+    for path in [BENDING_MOMENT, POWER] {
+        let steps: Vec<u64> =
+            serde_json::from_value(report["entities"][format!("/{path}")]["steps"].clone())
+                .unwrap_or_else(|_| panic!("no entity /{path}"));
+        assert_eq!(steps, (1..=30).collect::<Vec<_>>(), "/{path}");
+    }
 }
 
 #[test]

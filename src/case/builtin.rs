@@ -20,6 +20,8 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ),
     ("eel", include_str!("builtin/eel.toml")),
     ("eel-recoil", include_str!("builtin/eel-recoil.toml")),
+    ("beam-small", include_str!("builtin/beam-small.toml")),
+    ("eel-beam", include_str!("builtin/eel-beam.toml")),
 ];
 
 /// The TOML text of the built-in case `name`.

@@ -5,6 +5,7 @@ mod builtin;
 
 pub use builtin::{BUILTIN, builtin};
 
+use crate::beam::BeamModel;
 use crate::boundary_layer::body::BoundaryLayerSection;
 use crate::flow::kernel::{CoreModel, Kernel};
 use crate::flow::panel2d::Panelling;
@@ -44,6 +45,18 @@ pub struct Case {
     /// The laminar boundary layer on both sides (Chapter 5); absent: no skin friction.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub boundary_layer: Option<BoundaryLayerSection>,
+    /// The beam model of the body's internal mechanics (Chapter 6); absent: none.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub beam: Option<BeamSection>,
+}
+
+/// The `[beam]` section.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BeamSection {
+    /// `large` (6.15, default), `small` (6.17) or `small-rotary` (6.49).
+    #[serde(default)]
+    pub model: BeamModel,
 }
 
 /// The body and its discretisation.

@@ -174,7 +174,9 @@ mod tests {
             model: CoreModel::Rankine,
             radius: 1e-9,
         };
-        let bound = FactoredInfluence::new(&geom, &kernel).solve_steady(&geom).bound;
+        let bound = FactoredInfluence::new(&geom, &kernel)
+            .solve_steady(&geom)
+            .bound;
         let slip = tangential_slip(&geom, &kernel, &bound, &vec![Vec2::zeros(); geom.n()]);
         let [upper, lower] = side_velocities(&geom, &slip, &bound);
         let mut worst: f64 = 0.0;

@@ -89,6 +89,14 @@ pub struct BodyGeometry {
 }
 
 impl BodyGeometry {
+    /// Angle of panel j's chord anticlockwise from +X and its rate, from the motion of its end
+    /// nodes (curvature and its rate for the beam).
+    pub fn panel_angle(&self, j: usize) -> (f64, f64) {
+        let (a, b) = (self.node_motion[j], self.node_motion[j + 1]);
+        let (d, dv) = (b.pos - a.pos, b.vel - a.vel);
+        (d.y.atan2(d.x), (d.x * dv.y - d.y * dv.x) / d.norm_squared())
+    }
+
     /// Angular acceleration of panel j's chord, d^2 phi/dt^2 with phi its angle anticlockwise
     /// from +X, from the motion of its end nodes (for the sections' rotational inertia, 6.45).
     pub fn panel_angular_acceleration(&self, j: usize) -> f64 {

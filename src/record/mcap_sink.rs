@@ -93,6 +93,9 @@ impl Sink for McapSink {
         if let Some(drag) = &step.drag {
             self.write(&schemas::DRAG, t, drag)?;
         }
+        if let Some(beam) = &step.beam {
+            self.write(&schemas::BEAM, t, beam)?;
+        }
         Ok(())
     }
 

@@ -161,6 +161,37 @@ pub struct Drag {
     pub backflow_lower: Vec<bool>,
 }
 
+/// The body's internal mechanics at one step (topic /beam, Chapter 6), at the panel nodes.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "undulate.Beam")]
+pub struct Beam {
+    pub step: u64,
+    pub t: f64,
+    /// Beam equations: "large" (6.15), "small" (6.17) or "small-rotary" (6.49).
+    pub model: String,
+    /// Arc length of each node.
+    pub s: Vec<f64>,
+    /// Bending moment M(s) on rho U^2 l^2 per unit span, Y-component of r ^ F (the sense of
+    /// `/loads` moment): dM/ds = F + m_b dH_2/dt - C (6.15c).
+    pub m: Vec<f64>,
+    /// Internal force normal to the body, F (6.15a; small models: its Z component).
+    pub f: Vec<f64>,
+    /// Internal force along the body, G (6.15b; small models: its X component).
+    pub g: Vec<f64>,
+    /// Curvature of the midline, anticlockwise turning of the tangent per unit length.
+    pub kappa: Vec<f64>,
+    /// Mechanical power per unit length M dkappa/dt.
+    pub power: Vec<f64>,
+    /// Integral of the power along the body.
+    pub power_total: f64,
+    /// M at the tail (zero when the recoil balances the body: the free-end condition).
+    pub tail_m: f64,
+    /// F at the tail.
+    pub tail_f: f64,
+    /// G at the tail.
+    pub tail_g: f64,
+}
+
 /// Everything the solver says about one step; sinks pick what they write.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StepRecord {
@@ -170,6 +201,8 @@ pub struct StepRecord {
     pub recoil: Recoil,
     /// Present once the boundary layer exerts drag.
     pub drag: Option<Drag>,
+    /// Present when the case has a beam.
+    pub beam: Option<Beam>,
 }
 
 impl StepRecord {

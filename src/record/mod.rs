@@ -9,7 +9,7 @@ pub mod replay;
 pub mod rerun_sink;
 pub mod schemas;
 
-pub use messages::{Body, Drag, Loads, Recoil, StepRecord, Wake};
+pub use messages::{Beam, Body, Drag, Loads, Recoil, StepRecord, Wake};
 
 /// Where step records go. The solver calls `record` once per step and `finish` once at the
 /// end (also after an error), and knows nothing else of what a sink does.

@@ -27,6 +27,7 @@ pub fn replay(rec: &Recording, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<u6
             t if t == schemas::LOADS.topic => parts.loads = Some(serde_json::from_slice(data)?),
             t if t == schemas::RECOIL.topic => parts.recoil = Some(serde_json::from_slice(data)?),
             t if t == schemas::DRAG.topic => parts.drag = Some(serde_json::from_slice(data)?),
+            t if t == schemas::BEAM.topic => parts.beam = Some(serde_json::from_slice(data)?),
             _ => {}
         }
         Ok(())
@@ -56,6 +57,7 @@ struct Parts {
     loads: Option<super::Loads>,
     recoil: Option<super::Recoil>,
     drag: Option<super::Drag>,
+    beam: Option<super::Beam>,
 }
 
 fn emit(step: u64, p: Parts, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<()> {
@@ -66,6 +68,7 @@ fn emit(step: u64, p: Parts, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<()> 
         loads: p.loads.with_context(|| missing(schemas::LOADS.topic))?,
         recoil: p.recoil.with_context(|| missing(schemas::RECOIL.topic))?,
         drag: p.drag,
+        beam: p.beam,
     };
     for s in sinks.iter_mut() {
         s.record(&record)?;

@@ -7,7 +7,8 @@
 use super::{Sink, StepRecord};
 use anyhow::Context;
 use rerun::blueprint::{
-    Blueprint, BlueprintActivation, Horizontal, Spatial2DView, TimeSeriesView, Vertical,
+    BarChartView, Blueprint, BlueprintActivation, Horizontal, Spatial2DView, TimeSeriesView,
+    Vertical,
 };
 use std::net::{TcpStream, ToSocketAddrs};
 use std::path::PathBuf;
@@ -42,6 +43,10 @@ pub mod entity {
     pub const FRICTION_LOWER: &str = "viscous/lower";
     /// Drag coefficient: total skin friction / (0.5 rho U^2 l).
     pub const CD: &str = "coefficients/cd";
+    /// Bending moment M(s) at the nodes, a bar chart over s, when the case has a beam.
+    pub const BENDING_MOMENT: &str = "beam/m";
+    /// Mechanical power along the body, integrated.
+    pub const POWER: &str = "coefficients/power";
 }
 
 /// Streams step records to Rerun. A failing viewer never stops the run: the first error is
@@ -177,6 +182,13 @@ impl RerunSink {
             }
             rec.log(CD, &rerun::Scalars::new([d.cd]))?;
         }
+        if let Some(beam) = &r.beam {
+            rec.log(
+                BENDING_MOMENT,
+                &rerun::BarChart::new(beam.m.as_slice()).with_abscissa(beam.s.as_slice()),
+            )?;
+            rec.log(POWER, &rerun::Scalars::new([beam.power_total]))?;
+        }
         Ok(())
     }
 }
@@ -200,6 +212,9 @@ fn layout() -> Blueprint {
                 .into(),
             Spatial2DView::new("skin friction E sqrt(s) (up; upper side red, lower blue)")
                 .with_origin("/viscous")
+                .into(),
+            BarChartView::new("bending moment M(s)")
+                .with_origin("/beam")
                 .into(),
         ])
         .into(),

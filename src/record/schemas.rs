@@ -1,6 +1,6 @@
 //! JSON Schemas of the message types, one file per topic under `schemas/`.
 
-use super::messages::{Body, Drag, Loads, Recoil, Wake};
+use super::messages::{Beam, Body, Drag, Loads, Recoil, Wake};
 use schemars::{JsonSchema, schema_for};
 use std::path::Path;
 
@@ -43,6 +43,12 @@ pub const DRAG: Topic = Topic {
     file: "drag.json",
 };
 
+pub const BEAM: Topic = Topic {
+    topic: "/beam",
+    schema_name: "undulate.Beam",
+    file: "beam.json",
+};
+
 /// Every topic with its generated schema text.
 pub fn all() -> Vec<(Topic, String)> {
     vec![
@@ -51,6 +57,7 @@ pub fn all() -> Vec<(Topic, String)> {
         (LOADS, pretty::<Loads>()),
         (RECOIL, pretty::<Recoil>()),
         (DRAG, pretty::<Drag>()),
+        (BEAM, pretty::<Beam>()),
     ]
 }
 
