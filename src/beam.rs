@@ -242,8 +242,7 @@ mod tests {
         for model in [BeamModel::Large, BeamModel::Small, BeamModel::SmallRotary] {
             let sol = loads.solve(model, &normal);
             let mut worst: f64 = 0.0;
-            for k in 0..=n {
-                let x = s[k];
+            for (k, &x) in s.iter().enumerate() {
                 let f = (w * x).sin() / w;
                 let m = (1.0 - (w * x).cos()) / (w * w);
                 worst = worst.max((sol.f[k] - f).abs()).max((sol.m[k] - m).abs());
