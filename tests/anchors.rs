@@ -1,9 +1,10 @@
-//! Validation anchors of Chapter 2 (DESIGN.md), each with its tolerance.
+//! Validation anchors (DESIGN.md), each with its tolerance: `undulate validate` prints the same.
 
 use undulate::validate::Anchor;
 use undulate::validate::anchors::{
     garrick, pitch_heave, pitch_heave_pressure, steady_plate, wagner, wagner_history,
 };
+use undulate::validate::viscous::{blasius, full_recoil_and_beam, oscillating_stream_anchors};
 
 fn check(anchors: &[Anchor]) {
     for a in anchors {
@@ -104,4 +105,16 @@ fn convergence_in_panels() {
     for e in [&changes, &w, &lift, &dp_err] {
         assert!(e.windows(2).all(|p| p[1] < p[0]), "not decreasing: {e:?}");
     }
+}
+
+#[test]
+fn boundary_layer_through_the_pipeline() {
+    let mut anchors = vec![blasius()];
+    anchors.extend(oscillating_stream_anchors());
+    check(&anchors);
+}
+
+#[test]
+fn full_recoil_and_beam_free_ends() {
+    check(&full_recoil_and_beam());
 }

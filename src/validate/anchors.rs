@@ -19,7 +19,13 @@ pub struct Anchor {
 }
 
 impl Anchor {
-    fn new(name: impl Into<String>, reference: f64, computed: f64, error: f64, tol: f64) -> Self {
+    pub fn new(
+        name: impl Into<String>,
+        reference: f64,
+        computed: f64,
+        error: f64,
+        tol: f64,
+    ) -> Self {
         Anchor {
             name: name.into(),
             reference,
@@ -29,7 +35,7 @@ impl Anchor {
         }
     }
 
-    fn relative(name: impl Into<String>, reference: f64, computed: f64, tol: f64) -> Self {
+    pub fn relative(name: impl Into<String>, reference: f64, computed: f64, tol: f64) -> Self {
         let err = (computed - reference).abs() / reference.abs();
         Anchor::new(name, reference, computed, err, tol)
     }
@@ -343,5 +349,8 @@ pub fn all_anchors() -> Vec<Anchor> {
     out.extend(pitch_heave_pressure(160, 640));
     out.push(garrick(80));
     out.extend(recoil_balance().0);
+    out.push(super::viscous::blasius());
+    out.extend(super::viscous::oscillating_stream_anchors());
+    out.extend(super::viscous::full_recoil_and_beam());
     out
 }

@@ -4,5 +4,6 @@
 pub mod anchors;
 pub mod lighthill;
 pub mod theory;
+pub mod viscous;
 
 pub use anchors::{Anchor, all_anchors};
