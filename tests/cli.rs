@@ -154,7 +154,19 @@ fn bad_input_is_one_line_exit_2_and_no_recording() {
             .replace("N = 50", "N = 50\nfins = 3"),
     )
     .unwrap();
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 9] = [
+        (
+            &["eel", "--set", "boundary_layer.Re=-1"],
+            "boundary_layer.Re = -1",
+        ),
+        (
+            &["eel", "--set", "boundary_layer.s0=1.5"],
+            "boundary_layer.s0 = 1.5: must be in (0, 1)",
+        ),
+        (
+            &["eel-beam", "--set", "beam.model=\"huge\""],
+            "unknown variant `huge`",
+        ),
         (&["wagner", "--set", "body.N=0"], "body.N = 0"),
         (&["wagner", "--set", "time.dt=0"], "time.dt = 0"),
         (&["wagner", "--set", "time.dt=-0.1"], "time.dt = -0.1"),
@@ -180,6 +192,34 @@ fn bad_input_is_one_line_exit_2_and_no_recording() {
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
         assert!(!out.exists(), "{args:?} wrote a recording");
     }
+}
+
+/// A boundary layer that fails to converge stops the run with exit 1, names the step, s and
+/// t, and keeps the recording up to the last good step (B = 0.6 reverses the flow).
+#[test]
+fn boundary_layer_failure_keeps_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fail.mcap");
+    let o = undulate(&[
+        "run",
+        "oscillating-bl",
+        "--set",
+        "motion.B=0.6",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("boundary layer did not converge at s =") && err.contains("at step"),
+        "{err}"
+    );
+    let topics = Recording::open(&out).unwrap().topics().unwrap();
+    let steps = topics["/loads"].count;
+    assert!(
+        steps > 25 && topics["/drag"].count == steps - 25,
+        "{topics:?}"
+    );
 }
 
 #[test]

@@ -172,8 +172,8 @@ impl BodyLayer {
         t: f64,
         guess: Option<&Level>,
     ) -> Result<Level, NotConverged> {
+        // The layer's units: time in l / U (`t` only labels errors and stays in body time).
         let dt = dt * self.speed / self.length;
-        let t = t * self.speed / self.length;
         let side = |k: usize| {
             let start = guess.map(|g| g.profiles[k].as_slice());
             self.sides[k].solve(&edge[k], Some(dt), t, start)

@@ -122,6 +122,7 @@ impl Recording {
 }
 
 /// What `inspect` says about one topic.
+#[derive(Clone, Debug, PartialEq)]
 pub struct TopicSummary {
     pub count: u64,
     pub first: u64,
