@@ -197,3 +197,28 @@ fn eel_full_recoil_balances_momentum() {
     assert!(net.abs() < 0.01 * mean_drag);
     assert!(r_x < 0.05 * case.body.l && speed_change < 0.05 * case.speed());
 }
+
+/// Convergence of the eel's mean skin friction and inviscid thrust over the third period,
+/// refining panels and time step together (N = T/dt = 50, 100, 200): both converge (the
+/// successive changes fall by more than 1.5 each time), the drag to a few tenths of a per
+/// cent.
+#[test]
+fn eel_drag_and_thrust_converge_in_panels_and_time_step() {
+    let means: Vec<(f64, f64)> = [50, 100, 200]
+        .iter()
+        .map(|&n| {
+            let (n_set, t_set) = (format!("body.N={n}"), format!("time.steps_per_period={n}"));
+            let (_, recs) = run("eel", &[&n_set, &t_set, "time.periods=3"]);
+            let last = &recs[recs.len() - n..];
+            let mean = |f: &dyn Fn(&StepRecord) -> f64| last.iter().map(f).sum::<f64>() / n as f64;
+            (mean(&|r| drag(r).total), mean(&|r| r.loads.thrust))
+        })
+        .collect();
+    println!("(mean drag, mean thrust) at N = T/dt = 50, 100, 200: {means:.6?}");
+    for pick in [|m: &(f64, f64)| m.0, |m: &(f64, f64)| m.1] {
+        let v: Vec<f64> = means.iter().map(pick).collect();
+        let (d1, d2) = ((v[1] - v[0]).abs(), (v[2] - v[1]).abs());
+        assert!(d1 > 1.5 * d2, "{v:?}");
+    }
+    assert!((means[2].0 - means[1].0).abs() < 0.01 * means[2].0);
+}
