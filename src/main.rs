@@ -252,6 +252,11 @@ fn run(
             .expect("valid template"),
     );
     let mut history: Vec<Summary> = Vec::with_capacity(sim.steps as usize);
+    // The bending moment over the last period, for its wave speed.
+    let period = case.midline().period();
+    let period_steps = period.map_or(0, |p| (p / sim.dt).round() as usize);
+    let mut moments: std::collections::VecDeque<(f64, Vec<f64>)> = Default::default();
+    let mut moment_s: Vec<f64> = Vec::new();
     let started = Instant::now();
     let outcome = sim.run(
         &mut sinks,
@@ -259,10 +264,28 @@ fn run(
             history.push(Summary {
                 cl: rec.loads.cl,
                 ct: rec.loads.ct,
+                r_x: rec.recoil.r_x,
                 r_z: rec.recoil.r_z,
                 theta: rec.recoil.theta,
                 solves: rec.recoil.active.then_some(rec.recoil.evaluations),
+                drag: rec.drag.as_ref().map(|d| {
+                    let flagged = d.backflow_upper.iter().chain(&d.backflow_lower);
+                    (d.cd, flagged.filter(|b| **b).count(), 2 * d.s.len())
+                }),
+                beam: rec.beam.as_ref().map(|b| {
+                    let max = |v: &[f64]| v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+                    let tail = (b.tail_m.abs() / max(&b.m))
+                        .max(b.tail_f.abs().max(b.tail_g.abs()) / max(&b.f).max(max(&b.g)));
+                    (b.power_total, if rec.recoil.active { tail } else { 0.0 })
+                }),
             });
+            if let Some(b) = &rec.beam {
+                moments.push_back((rec.t(), b.m.clone()));
+                if moments.len() > period_steps {
+                    moments.pop_front();
+                }
+                moment_s.clone_from(&b.s);
+            }
             bar.inc(1);
             bar.set_message(format!("{:.3}", rec.t()));
         },
@@ -327,6 +350,42 @@ fn run(
             range(|h| h.theta),
             solves.len(),
             solves.iter().sum::<f64>() / solves.len() as f64
+        );
+    }
+    let with_drag: Vec<(f64, usize, usize)> = window.iter().filter_map(|h| h.drag).collect();
+    if !with_drag.is_empty() {
+        let all: Vec<(f64, usize, usize)> = history.iter().filter_map(|h| h.drag).collect();
+        let re = case.boundary_layer.as_ref().map_or(f64::NAN, |b| b.re);
+        println!(
+            "boundary layer: mean C_D = {:.5} over {over} (flat plate, both sides: 2.656/sqrt(Re) = {:.5}); backflow at {} of {} station-steps",
+            with_drag.iter().map(|d| d.0).sum::<f64>() / with_drag.len() as f64,
+            2.656 / re.sqrt(),
+            all.iter().map(|d| d.1).sum::<usize>(),
+            all.iter().map(|d| d.2).sum::<usize>(),
+        );
+    }
+    if case.recoil.streamwise && !solves.is_empty() {
+        println!(
+            "full recoil: R_X = {:.5} at the end (range over {over} {:.5})",
+            history.last().map_or(0.0, |h| h.r_x),
+            range(|h| h.r_x),
+        );
+    }
+    let beams: Vec<(f64, f64)> = window.iter().filter_map(|h| h.beam).collect();
+    if !beams.is_empty() {
+        let (t, m): (Vec<f64>, Vec<Vec<f64>>) = moments.into_iter().unzip();
+        let max_m = m.iter().flatten().fold(0.0, |a: f64, x| a.max(x.abs()));
+        let speed = period
+            .and_then(|p| undulate::beam::wave_speed(&moment_s, &t, &m, 0.2, 0.8, p))
+            .map_or("none".to_string(), |c| format!("{c:.2}"));
+        let tail = history
+            .iter()
+            .filter_map(|h| h.beam)
+            .map(|b| b.1)
+            .fold(0.0, f64::max);
+        println!(
+            "beam: max |M| = {max_m:.5} over {over}, M wave speed {speed} (zero crossings on 0.2 < s < 0.8), mean power {:.5}; tail values after t_r at most {tail:.1e} of the body's largest",
+            beams.iter().map(|b| b.0).sum::<f64>() / beams.len() as f64,
         );
     }
     Ok(match outcome {
@@ -415,10 +474,15 @@ fn validate() -> anyhow::Result<ExitCode> {
 struct Summary {
     cl: f64,
     ct: f64,
+    r_x: f64,
     r_z: f64,
     theta: f64,
     /// Panel solves of the step when recoil was active.
     solves: Option<u64>,
+    /// Drag coefficient and backflow station count, once the boundary layer exerts drag.
+    drag: Option<(f64, usize, usize)>,
+    /// Power and the largest tail value on the scale of the body's largest, with a beam.
+    beam: Option<(f64, f64)>,
 }
 
 /// Wall time of every step of a run into `sinks`, and whether recoil was active.
