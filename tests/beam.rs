@@ -2,23 +2,13 @@
 //! recoil, the standing wave of the small-amplitude example and the travelling wave of the
 //! eel.
 
+mod runs;
+
+use runs::{run, steps_per_period};
 use std::f64::consts::PI;
 use undulate::beam::wave_speed;
 use undulate::case::Case;
 use undulate::record::{Beam, StepRecord};
-use undulate::sim::run_collect;
-
-fn run(name: &str, set: &[&str]) -> (Case, Vec<StepRecord>) {
-    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-    let case = Case::load(name, &set).unwrap();
-    let recs = run_collect(&case).unwrap();
-    (case, recs)
-}
-
-fn steps_per_period(case: &Case) -> usize {
-    let (dt, _) = case.timing().unwrap();
-    (case.midline().period().unwrap() / dt).round() as usize
-}
 
 fn beam(r: &StepRecord) -> &Beam {
     r.beam.as_ref().expect("the case has a beam")

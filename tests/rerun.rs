@@ -33,18 +33,19 @@ fn rrd_report(path: &Path) -> serde_json::Value {
 const SHORT: [&str; 4] = ["run", "wagner", "--set", "time.t_end=0.5"];
 const STEPS: u64 = 25;
 
-fn mcap_cl(path: &Path) -> Vec<f64> {
-    let mut cl = Vec::new();
+/// Every value of the numeric field `field` of `topic` in an MCAP recording, in order.
+fn mcap_values(path: &Path, topic: &str, field: &str) -> Vec<f64> {
+    let mut out = Vec::new();
     Recording::open(path)
         .unwrap()
-        .for_each_message(|topic, _, json| {
-            if topic == "/loads" {
-                cl.push(json["cl"].as_f64().unwrap());
+        .for_each_message(|t, _, json| {
+            if t == topic {
+                out.push(json[field].as_f64().unwrap());
             }
             Ok(())
         })
         .unwrap();
-    cl
+    out
 }
 
 #[test]
@@ -83,7 +84,7 @@ fn rrd_holds_every_entity_once_per_step_and_the_mcap_cl() {
         assert_eq!(steps, (1..=STEPS).collect::<Vec<_>>(), "/{path}");
     }
     let cl: Vec<f64> = serde_json::from_value(report["cl"].clone()).unwrap();
-    assert_eq!(cl, mcap_cl(&mcap));
+    assert_eq!(cl, mcap_values(&mcap, "/loads", "cl"));
 }
 
 /// A run with a boundary layer adds the skin-friction views from the step after the layer
@@ -120,16 +121,7 @@ fn rrd_shows_the_skin_friction_once_the_layer_starts() {
             .get(format!("/{BENDING_MOMENT}"))
             .is_none()
     );
-    let mut cd = Vec::new();
-    Recording::open(&mcap)
-        .unwrap()
-        .for_each_message(|topic, _, json| {
-            if topic == "/drag" {
-                cd.push(json["cd"].as_f64().unwrap());
-            }
-            Ok(())
-        })
-        .unwrap();
+    let cd = mcap_values(&mcap, "/drag", "cd");
     let rrd_cd: Vec<f64> = serde_json::from_value(report["cd"].clone()).unwrap();
     assert_eq!(rrd_cd, cd);
 }
@@ -283,7 +275,7 @@ fn unreachable_viewer_warns_and_the_run_completes() {
     assert!(o.status.success(), "{err}");
     assert_eq!(err.matches("warning").count(), 1, "{err}");
     assert!(err.contains("no Rerun viewer is listening"), "{err}");
-    assert_eq!(mcap_cl(&mcap).len() as u64, STEPS);
+    assert_eq!(mcap_values(&mcap, "/loads", "cl").len() as u64, STEPS);
 }
 
 /// A viewer killed mid-run: the run completes, says so once, and the MCAP is complete.
@@ -319,5 +311,5 @@ fn viewer_closed_mid_run_does_not_stop_the_run() {
         err.lines().filter(|l| l.contains("warning")).count() <= 1,
         "{err}"
     );
-    assert_eq!(mcap_cl(&mcap).len(), 1200);
+    assert_eq!(mcap_values(&mcap, "/loads", "cl").len(), 1200);
 }

@@ -1,20 +1,11 @@
 //! 2D swimming (thesis Chapter 3): the waving plate, the recoil correction and its anchors.
 
+mod runs;
+
+use runs::{run, steps_per_period};
 use undulate::case::Case;
 use undulate::record::StepRecord;
 use undulate::sim::run_collect;
-
-fn run(name: &str, set: &[&str]) -> (Case, Vec<StepRecord>) {
-    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-    let case = Case::load(name, &set).unwrap();
-    let recs = run_collect(&case).unwrap();
-    (case, recs)
-}
-
-fn steps_per_period(case: &Case) -> usize {
-    let (dt, _) = case.timing().unwrap();
-    (case.midline().period().unwrap() / dt).round() as usize
-}
 
 /// k = 0, beta = 1, alpha = 0 (and b = 0, where both descriptions pivot at the nose) turns
 /// the waving plate into the pitching and heaving plate; eq 3.2's e^{-i omega t} against eq

@@ -1,23 +1,12 @@
 //! The boundary layer coupled to the panel method (thesis Sections 5.3.3-5.6): the oscillating
 //! plate through the whole pipeline, the eel's skin friction, and the full recoil.
 
+mod runs;
+
+use runs::{run, steps_per_period};
 use std::f64::consts::PI;
 use undulate::boundary_layer::keller::BoundaryLayer;
-use undulate::case::Case;
 use undulate::record::{Drag, StepRecord};
-use undulate::sim::run_collect;
-
-fn run(name: &str, set: &[&str]) -> (Case, Vec<StepRecord>) {
-    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-    let case = Case::load(name, &set).unwrap();
-    let recs = run_collect(&case).unwrap();
-    (case, recs)
-}
-
-fn steps_per_period(case: &Case) -> usize {
-    let (dt, _) = case.timing().unwrap();
-    (case.midline().period().unwrap() / dt).round() as usize
-}
 
 fn drag(r: &StepRecord) -> &Drag {
     r.drag.as_ref().expect("the boundary layer has started")
