@@ -14,6 +14,17 @@ use undulate::record::reader::{Recording, export_csv};
 use undulate::record::{Sink, schemas};
 use undulate::sim::{RunOutcome, Simulation};
 
+/// println! that ends the program quietly when stdout is a closed pipe (`undulate bench | head`)
+/// instead of panicking; everything printed this way comes after the recording is closed.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
 #[derive(Parser)]
 #[command(
     version,
@@ -165,7 +176,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
         Command::Cases => {
             for (name, _) in BUILTIN {
                 let case = Case::load(name, &[]).map_err(UsageError::from)?;
-                println!("{name:<14} {}", case.description);
+                say!("{name:<14} {}", case.description);
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -188,7 +199,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                 .map_or("replay".into(), |s| s.to_string_lossy());
             let mut sinks = rerun.sinks(&name)?;
             let steps = undulate::record::replay::replay(&rec, &mut sinks)?;
-            println!("replayed {steps} steps from {}", file.display());
+            say!("replayed {steps} steps from {}", file.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Inspect { file } => inspect(&open_recording(&file)?),
@@ -208,7 +219,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
         }
         Command::Schemas { out } => {
             for path in schemas::write_all(&out)? {
-                println!("wrote {path}");
+                say!("wrote {path}");
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -331,7 +342,7 @@ fn run(
     } else {
         "the run"
     };
-    println!(
+    say!(
         "{}: {steps} steps in {wall:.2} s ({:.2} ms/step); mean C_T = {:.6}, mean C_L = {:.6} over {over}; {written}",
         case.name,
         1e3 * wall / steps.max(1) as f64,
@@ -344,7 +355,7 @@ fn run(
         .map(|n| n as f64)
         .collect();
     if !solves.is_empty() {
-        println!(
+        say!(
             "recoil: amplitude over {over} R = {:.5}, Theta = {:.5} rad; {} steps with recoil at {:.1} panel solves each (a plain step is 1; `undulate bench` times it)",
             range(|h| h.r_z),
             range(|h| h.theta),
@@ -356,7 +367,7 @@ fn run(
     if !with_drag.is_empty() {
         let all: Vec<(f64, usize, usize)> = history.iter().filter_map(|h| h.drag).collect();
         let re = case.boundary_layer.as_ref().map_or(f64::NAN, |b| b.re);
-        println!(
+        say!(
             "boundary layer: mean C_D = {:.5} over {over} (flat plate, both sides: 2.656/sqrt(Re) = {:.5}); backflow at {} of {} station-steps",
             with_drag.iter().map(|d| d.0).sum::<f64>() / with_drag.len() as f64,
             2.656 / re.sqrt(),
@@ -365,7 +376,7 @@ fn run(
         );
     }
     if case.recoil.streamwise && !solves.is_empty() {
-        println!(
+        say!(
             "full recoil: R_X = {:.5} at the end (range over {over} {:.5})",
             history.last().map_or(0.0, |h| h.r_x),
             range(|h| h.r_x),
@@ -383,7 +394,7 @@ fn run(
             .filter_map(|h| h.beam)
             .map(|b| b.1)
             .fold(0.0, f64::max);
-        println!(
+        say!(
             "beam: max |M| = {max_m:.5} over {over}, M wave speed {speed} (zero crossings on 0.2 < s < 0.8), mean power {:.5}; tail values after t_r at most {tail:.1e} of the body's largest",
             beams.iter().map(|b| b.0).sum::<f64>() / beams.len() as f64,
         );
@@ -448,12 +459,16 @@ fn inspect(rec: &Recording) -> anyhow::Result<ExitCode> {
 
 fn validate() -> anyhow::Result<ExitCode> {
     let anchors = undulate::validate::all_anchors();
-    println!(
+    say!(
         "{:<72} {:>12} {:>12} {:>10} {:>9}  ok",
-        "anchor", "reference", "computed", "error", "tolerance"
+        "anchor",
+        "reference",
+        "computed",
+        "error",
+        "tolerance"
     );
     for a in &anchors {
-        println!(
+        say!(
             "{:<72} {:>12.6} {:>12.6} {:>10.2e} {:>9.1e}  {}",
             a.name,
             a.reference,
@@ -529,7 +544,7 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
     let bare = best(&case)?;
     let active: Vec<bool> = bare.iter().map(|s| s.1).collect();
     let all: Vec<f64> = bare.iter().map(|s| s.0).collect();
-    println!(
+    say!(
         "{}: {} steps, {:.3} ms/step without sinks",
         case.name,
         bare.len(),
@@ -548,7 +563,7 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
         };
         let (recoil_ms, plain_ms) = (ms(&pick(&bare)), ms(&pick(&plain)));
         let evals: Vec<f64> = bare.iter().filter(|s| s.1).map(|s| s.2 as f64).collect();
-        println!(
+        say!(
             "recoil steps: {recoil_ms:.3} ms against {plain_ms:.3} ms for the same steps without recoil: {:.2} plain steps ({:.1} panel solves per step)",
             recoil_ms / plain_ms,
             evals.iter().sum::<f64>() / evals.len() as f64
@@ -565,7 +580,7 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
             run.iter().skip(first).map(|s| s.0).collect()
         };
         let (with_ms, without_ms) = (ms(&after(&bare)), ms(&after(&without)));
-        println!(
+        say!(
             "boundary layer: {with_ms:.3} ms against {without_ms:.3} ms for the same steps without it: {:.3} ms/step for both sides",
             with_ms - without_ms
         );
@@ -581,7 +596,7 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
         Ok(1e3 * *spent.lock().expect("not poisoned") / steps)
     };
     let mcap = McapSink::create(&dir.join("bench.mcap"), &case.to_toml())?;
-    println!(
+    say!(
         "MCAP sink: {:.3} ms/step in the solver's thread",
         sink_ms(Box::new(mcap))?
     );
@@ -589,7 +604,7 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
     {
         use undulate::record::rerun_sink::{RerunSink, Target};
         let rrd = RerunSink::new(&Target::Save(dir.join("bench.rrd")), &case.name)?;
-        println!(
+        say!(
             "Rerun sink (.rrd): {:.3} ms/step in the solver's thread (encoding goes on in the SDK's threads)",
             sink_ms(Box::new(rrd))?
         );

@@ -8,6 +8,15 @@
 
 use nalgebra::{DMatrix, DVector};
 
+/// What a residual evaluation is for: an iterate, or a column of the finite-difference
+/// Jacobian, where a model may hold its slow and weakly coupled parts fixed at the last
+/// iterate's values (the Jacobian only steers; convergence is judged on iterates alone).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Purpose {
+    Iterate,
+    Jacobian,
+}
+
 /// Stopping rules.
 #[derive(Clone, Copy, Debug)]
 pub struct Options {
@@ -58,33 +67,33 @@ struct Counted<F> {
 }
 
 impl<F> Counted<F> {
-    fn call(&mut self, x: &DVector<f64>) -> DVector<f64>
+    fn call(&mut self, x: &DVector<f64>, purpose: Purpose) -> DVector<f64>
     where
-        F: FnMut(&DVector<f64>) -> DVector<f64>,
+        F: FnMut(&DVector<f64>, Purpose) -> DVector<f64>,
     {
         self.evaluations += 1;
-        (self.f)(x)
+        (self.f)(x, purpose)
     }
 }
 
 fn fd_jacobian<F>(f: &mut Counted<F>, x: &DVector<f64>, fx: &DVector<f64>, h: f64) -> DMatrix<f64>
 where
-    F: FnMut(&DVector<f64>) -> DVector<f64>,
+    F: FnMut(&DVector<f64>, Purpose) -> DVector<f64>,
 {
     let n = x.len();
     let mut j = DMatrix::<f64>::zeros(n, n);
     for c in 0..n {
         let mut xp = x.clone();
         xp[c] += h;
-        j.set_column(c, &((f.call(&xp) - fx) / h));
+        j.set_column(c, &((f.call(&xp, Purpose::Jacobian) - fx) / h));
     }
     j
 }
 
 /// Solves residual(x) = 0 from `x0`, starting from the Jacobian `jacobian0` when given (e.g.
-/// the previous step's) or a finite-difference one.
+/// the previous step's) or a finite-difference one about `x0`.
 pub fn solve(
-    residual: impl FnMut(&DVector<f64>) -> DVector<f64>,
+    residual: impl FnMut(&DVector<f64>, Purpose) -> DVector<f64>,
     x0: DVector<f64>,
     jacobian0: Option<DMatrix<f64>>,
     opts: &Options,
@@ -94,7 +103,7 @@ pub fn solve(
         evaluations: 0,
     };
     let mut x = x0;
-    let mut fx = f.call(&x);
+    let mut fx = f.call(&x, Purpose::Iterate);
     let mut fresh = jacobian0.is_none();
     let mut jac = match jacobian0 {
         Some(j) => j,
@@ -124,7 +133,7 @@ pub fn solve(
         let mut lambda = 1.0;
         let accepted = loop {
             let xn = &x + lambda * &step;
-            let fxn = f.call(&xn);
+            let fxn = f.call(&xn, Purpose::Iterate);
             if fxn.norm_squared() <= (1.0 - 1e-4 * lambda) * f2 {
                 break Some((xn, fxn));
             }
@@ -170,15 +179,17 @@ mod tests {
     #[test]
     fn solves_a_nonlinear_pair() {
         // x^2 + y^2 = 4, x - y = 1 (root near 1.82, 0.82).
-        let f = |v: &DVector<f64>| dvector![v[0] * v[0] + v[1] * v[1] - 4.0, v[0] - v[1] - 1.0];
+        let f = |v: &DVector<f64>, _: Purpose| {
+            dvector![v[0] * v[0] + v[1] * v[1] - 4.0, v[0] - v[1] - 1.0]
+        };
         let s = solve(f, dvector![1.0, 0.0], None, &Options::default()).unwrap();
-        assert!(f(&s.x).amax() < 1e-12);
+        assert!(f(&s.x, Purpose::Iterate).amax() < 1e-12);
         assert!((s.x[0] - (1.0 + 7f64.sqrt()) / 2.0).abs() < 1e-10);
     }
 
     #[test]
     fn a_bad_first_jacobian_falls_back_to_newton() {
-        let f = |v: &DVector<f64>| {
+        let f = |v: &DVector<f64>, _: Purpose| {
             dvector![
                 v[0].sin() + v[1] - 0.5,
                 v[1].powi(3) + v[2],
@@ -187,12 +198,12 @@ mod tests {
         };
         let wrong = -DMatrix::<f64>::identity(3, 3);
         let s = solve(f, DVector::zeros(3), Some(wrong), &Options::default()).unwrap();
-        assert!(f(&s.x).amax() < 1e-12);
+        assert!(f(&s.x, Purpose::Iterate).amax() < 1e-12);
     }
 
     #[test]
     fn reports_no_root() {
-        let f = |v: &DVector<f64>| dvector![v[0] * v[0] + 1.0, v[1]];
+        let f = |v: &DVector<f64>, _: Purpose| dvector![v[0] * v[0] + 1.0, v[1]];
         let e = solve(
             f,
             dvector![0.3, 0.0],

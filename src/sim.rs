@@ -238,13 +238,14 @@ impl Simulation {
     }
 
     /// Solves the flow for the body carried by `frame`: bound and shed strengths, pressure
-    /// jump, suction, the boundary layer's next level and its friction, forces and the
-    /// body's inertia. Changes no state.
+    /// jump, suction, the boundary layer's next level and its friction (or `frozen`, another
+    /// trial's), forces and the body's inertia. Changes no state.
     fn trial(
         &self,
         step: &StepContext,
         frame: Frame,
         shed_frame: Frame,
+        frozen: Option<&(Level, Friction)>,
     ) -> Result<Trial, NotConverged> {
         let (samples, influence) = (&step.samples, &step.influence);
         let t = samples.t;
@@ -268,6 +269,7 @@ impl Simulation {
         let dp = pressure_jump(&geom, &slip, &strengths.bound, &rate);
         let side_velocity = side_velocities(&geom, &slip, &strengths.bound);
         let layer = match (&self.layer, &self.case.boundary_layer) {
+            (Some(_), Some(_)) if frozen.is_some() => frozen.cloned(),
             (Some(layer), Some(cfg)) => {
                 let edge = self.edge_at_stations(cfg, &side_velocity);
                 let level = layer.level(edge, self.dt, t, step.last_level.borrow().as_ref())?;
@@ -391,7 +393,7 @@ impl Simulation {
                 None => {
                     let (f0, s0) = frames(guess);
                     extra += 1;
-                    let first = self.trial(&ctx, f0, s0).map_err(layer_error)?;
+                    let first = self.trial(&ctx, f0, s0, None).map_err(layer_error)?;
                     first.forces.force.norm().max(1e-12)
                 }
             };
@@ -403,14 +405,32 @@ impl Simulation {
                 }
                 u
             };
-            // Every trial is kept, so the converged one need not be solved again; a boundary
-            // layer that fails in a trial ends the step with its own error.
+            // Every iterate is kept, so the converged one need not be solved again; a
+            // boundary layer that fails in a trial ends the step with its own error. The
+            // Jacobian's columns hold the boundary layer at their base iterate's level: the
+            // skin friction barely moves with the recoil (the inertia and added mass, on
+            // dt^2, make the Jacobian), and this halves the layer's solves.
             let mut trials: Vec<(Vector3<f64>, Trial)> = Vec::new();
             let mut failed: Option<NotConverged> = None;
-            let mut residual = |x: &DVector<f64>| {
+            let mut residual = |x: &DVector<f64>, purpose: recoil::Purpose| {
                 let u = increment(x);
                 let (f, s) = frames(u);
-                match self.trial(&ctx, f, s) {
+                // The column's base point is the iterate nearest to it (a step h away).
+                let frozen = match purpose {
+                    recoil::Purpose::Jacobian => trials
+                        .iter()
+                        .min_by(|a, b| (a.0 - u).norm().total_cmp(&(b.0 - u).norm()))
+                        .and_then(|(_, t)| t.layer.as_ref()),
+                    recoil::Purpose::Iterate => None,
+                };
+                match self.trial(&ctx, f, s, frozen) {
+                    Ok(trial) if purpose == recoil::Purpose::Jacobian => {
+                        let r = trial.residuals();
+                        DVector::from_iterator(
+                            unknowns.len(),
+                            unknowns.iter().map(|&i| r[i] / scale[i]),
+                        )
+                    }
                     Ok(trial) => {
                         let r = trial.residuals();
                         trials.push((u, trial));
@@ -450,7 +470,7 @@ impl Simulation {
             )
         } else {
             let (f, s) = frames(Vector3::zeros());
-            (self.trial(&ctx, f, s).map_err(layer_error)?, 0, 0)
+            (self.trial(&ctx, f, s, None).map_err(layer_error)?, 0, 0)
         };
         let not_finite = |quantity| Divergence::NotFinite { step, t, quantity };
         if !all_finite(&trial.strengths.bound) {
