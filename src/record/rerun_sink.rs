@@ -183,9 +183,17 @@ impl RerunSink {
             rec.log(CD, &rerun::Scalars::new([d.cd]))?;
         }
         if let Some(beam) = &r.beam {
+            // One bar a node, as wide as the body it stands for.
+            let n = beam.s.len();
+            let widths = (0..n).map(|k| {
+                let (a, b) = (beam.s[k.saturating_sub(1)], beam.s[(k + 1).min(n - 1)]);
+                (0.5 * (b - a)) as f32
+            });
             rec.log(
                 BENDING_MOMENT,
-                &rerun::BarChart::new(beam.m.as_slice()).with_abscissa(beam.s.as_slice()),
+                &rerun::BarChart::new(beam.m.as_slice())
+                    .with_abscissa(beam.s.as_slice())
+                    .with_widths(widths),
             )?;
             rec.log(POWER, &rerun::Scalars::new([beam.power_total]))?;
         }
@@ -193,32 +201,38 @@ impl RerunSink {
     }
 }
 
-/// Flow field on the left; on the right the pressure jump along the body, the force
-/// coefficients and the recoil parameters.
+/// Flow field on the left; in the middle the distributions along the body (pressure jump,
+/// skin friction, bending moment); on the right the force coefficients and the recoil.
 fn layout() -> Blueprint {
-    Blueprint::new(Horizontal::new([
-        Spatial2DView::new("flow: body and wake (Z up)")
-            .with_origin("/flow")
+    Blueprint::new(
+        Horizontal::new([
+            Spatial2DView::new("flow: body and wake (Z up)")
+                .with_origin("/flow")
+                .into(),
+            Vertical::new([
+                Spatial2DView::new("pressure jump dp(s) (up)")
+                    .with_origin("/distributions")
+                    .into(),
+                Spatial2DView::new("skin friction E sqrt(s) (up; upper side red, lower blue)")
+                    .with_origin("/viscous")
+                    .into(),
+                BarChartView::new("bending moment M(s)")
+                    .with_origin("/beam")
+                    .into(),
+            ])
             .into(),
-        Vertical::new([
-            Spatial2DView::new("pressure jump dp(s) (up)")
-                .with_origin("/distributions")
-                .into(),
-            TimeSeriesView::new("force coefficients")
-                .with_origin("/coefficients")
-                .into(),
-            TimeSeriesView::new("recoil R_X, R, Theta")
-                .with_origin("/recoil")
-                .into(),
-            Spatial2DView::new("skin friction E sqrt(s) (up; upper side red, lower blue)")
-                .with_origin("/viscous")
-                .into(),
-            BarChartView::new("bending moment M(s)")
-                .with_origin("/beam")
-                .into(),
+            Vertical::new([
+                TimeSeriesView::new("force coefficients")
+                    .with_origin("/coefficients")
+                    .into(),
+                TimeSeriesView::new("recoil R_X, R, Theta")
+                    .with_origin("/recoil")
+                    .into(),
+            ])
+            .into(),
         ])
-        .into(),
-    ]))
+        .with_column_shares([2.0, 1.2, 1.0]),
+    )
 }
 
 impl Sink for RerunSink {
