@@ -154,7 +154,11 @@ fn bad_input_is_one_line_exit_2_and_no_recording() {
             .replace("N = 50", "N = 50\nfins = 3"),
     )
     .unwrap();
-    let cases: [(&[&str], &str); 9] = [
+    let cases: [(&[&str], &str); 10] = [
+        (
+            &["eel", "--set", "recoil.streamwise=true"],
+            "the full recoil needs recoil.enabled = true",
+        ),
         (
             &["eel", "--set", "boundary_layer.Re=-1"],
             "boundary_layer.Re = -1",

@@ -473,6 +473,11 @@ impl Case {
         let r = &self.recoil;
         non_negative("recoil.t_r_over_T", r.t_r_periods)?;
         in_range("recoil.tolerance", r.tolerance, 0.0, 1.0, "in (0, 1)")?;
+        if r.streamwise && !r.enabled {
+            return Err(CaseError(
+                "recoil.streamwise = true: the full recoil needs recoil.enabled = true".into(),
+            ));
+        }
         if r.enabled && (self.is_steady() || self.midline().period().is_none()) {
             return Err(CaseError(
                 "recoil.enabled: recoil needs a periodic motion (t_r is in periods)".into(),
