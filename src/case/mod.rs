@@ -231,6 +231,7 @@ pub struct SuctionSection {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RecoilSection {
+    #[serde(default)]
     pub enabled: bool,
     /// Switch-on time t_r in periods of the motion (t_r / T).
     #[serde(rename = "t_r_over_T", default)]
