@@ -160,30 +160,34 @@ fn replay_of_the_mcap_equals_the_live_rrd() {
     if !have_rerun_sdk() {
         return;
     }
-    let dir = tempfile::tempdir().unwrap();
-    let (live, mcap, replayed) = (
-        dir.path().join("live.rrd"),
-        dir.path().join("w.mcap"),
-        dir.path().join("replay.rrd"),
-    );
-    let mut args = SHORT.to_vec();
-    args.extend([
-        "--rrd",
-        live.to_str().unwrap(),
-        "--out",
-        mcap.to_str().unwrap(),
-    ]);
-    assert!(undulate(&args).status.success());
-    let o = undulate(&[
-        "replay",
-        mcap.to_str().unwrap(),
-        "--rrd",
-        replayed.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (a, b) = (rrd_report(&live), rrd_report(&replayed));
-    assert_eq!(a["digest"].as_object().unwrap().len(), 10);
-    assert_eq!(a["digest"], b["digest"]);
+    // The plate (10 entities), and the eel with drag and beam (15: /drag and /beam replay).
+    let eel = ["run", "eel-beam", "--set", "time.periods=1.2"];
+    for (run, entities) in [(&SHORT[..], 10), (&eel[..], 15)] {
+        let dir = tempfile::tempdir().unwrap();
+        let (live, mcap, replayed) = (
+            dir.path().join("live.rrd"),
+            dir.path().join("w.mcap"),
+            dir.path().join("replay.rrd"),
+        );
+        let mut args = run.to_vec();
+        args.extend([
+            "--rrd",
+            live.to_str().unwrap(),
+            "--out",
+            mcap.to_str().unwrap(),
+        ]);
+        assert!(undulate(&args).status.success());
+        let o = undulate(&[
+            "replay",
+            mcap.to_str().unwrap(),
+            "--rrd",
+            replayed.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let (a, b) = (rrd_report(&live), rrd_report(&replayed));
+        assert_eq!(a["digest"].as_object().unwrap().len(), entities, "{run:?}");
+        assert_eq!(a["digest"], b["digest"], "{run:?}");
+    }
 }
 
 /// The viewer binary that rerun-sdk ships (the `rerun` on PATH is a Python launcher that
