@@ -143,6 +143,53 @@ fn python_mcap_reads_the_recording() {
     assert_eq!(cl, expect);
 }
 
+/// Python reads the viscous and beam topics of a recording with the contract's fields
+/// (DESIGN.md): /drag from the step after the layer starts, /beam every step.
+#[test]
+fn python_reads_the_drag_and_beam_topics() {
+    if !common::required(common::python_has("mcap"), "Python's mcap package") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("e.mcap");
+    let o = undulate(&[
+        "run",
+        "eel-beam",
+        "--set",
+        "time.periods=1.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new("python3")
+        .args(["tests/python/read_mcap.py", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(report["counts"]["/drag"], 10);
+    assert_eq!(report["counts"]["/beam"], 110);
+    let contract: [(&str, &[&str]); 3] = [
+        ("/drag", &["s", "upper", "lower", "total", "backflow"]),
+        (
+            "/beam",
+            &[
+                "s", "m", "f", "g", "kappa", "power", "tail_m", "tail_f", "tail_g",
+            ],
+        ),
+        ("/recoil", &["r_x", "residual_x"]),
+    ];
+    for (topic, names) in contract {
+        let fields: Vec<String> = serde_json::from_value(report["fields"][topic].clone()).unwrap();
+        for name in names {
+            assert!(
+                fields.iter().any(|f| f == name),
+                "{topic} lacks {name}: {fields:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn bad_input_is_one_line_exit_2_and_no_recording() {
     let dir = tempfile::tempdir().unwrap();

@@ -1,5 +1,6 @@
 """Reads an undulate MCAP recording with Python's `mcap` package and prints a JSON report:
-message counts per topic, encodings, chunk compression and the /loads cl values."""
+message counts per topic, the field names of each topic's messages, encodings, chunk
+compression and the /loads cl values."""
 import json
 import sys
 from collections import Counter
@@ -9,7 +10,7 @@ from mcap.reader import make_reader
 with open(sys.argv[1], "rb") as f:
     reader = make_reader(f)
     summary = reader.get_summary()
-    counts, cl = Counter(), []
+    counts, cl, fields = Counter(), [], {}
     schema_enc, msg_enc = set(), set()
     for schema, channel, message in reader.iter_messages():
         counts[channel.topic] += 1
@@ -17,6 +18,7 @@ with open(sys.argv[1], "rb") as f:
         msg_enc.add(channel.message_encoding)
         body = json.loads(message.data)
         assert body["step"] >= 1 and message.log_time == round(body["t"] * 1e9)
+        fields.setdefault(channel.topic, sorted(body))
         if channel.topic == "/loads":
             cl.append(body["cl"])
     compression = {c.compression for c in summary.chunk_indexes}
@@ -26,4 +28,5 @@ with open(sys.argv[1], "rb") as f:
         "message_encoding": msg_enc.pop(),
         "compression": compression.pop(),
         "cl": cl,
+        "fields": fields,
     }))
