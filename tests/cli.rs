@@ -161,6 +161,26 @@ fn python_reads_the_drag_and_beam_topics() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Booleans export as 0/1.
+    let o = undulate(&[
+        "export",
+        out.to_str().unwrap(),
+        "--topic",
+        "/drag",
+        "--fields",
+        "step,cd,backflow",
+        "--csv",
+    ]);
+    let csv = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && csv.starts_with("step,cd,backflow\n101,"),
+        "{csv}"
+    );
+    assert!(
+        csv.lines()
+            .skip(1)
+            .all(|l| l.ends_with(",0") || l.ends_with(",1"))
+    );
     let o = Command::new("python3")
         .args(["tests/python/read_mcap.py", out.to_str().unwrap()])
         .output()

@@ -147,8 +147,8 @@ fn fields(json: &serde_json::Value) -> Vec<String> {
         .unwrap_or_default()
 }
 
-/// Writes the chosen scalar `fields` of every message on `topic` as CSV (all scalar fields
-/// when `fields` is empty).
+/// Writes the chosen scalar `fields` (numbers, booleans as 0/1, strings) of every message on
+/// `topic` as CSV (all numeric and boolean fields when `fields` is empty).
 pub fn export_csv(
     rec: &Recording,
     topic: &str,
@@ -166,7 +166,7 @@ pub fn export_csv(
             if columns.is_empty() {
                 columns = obj
                     .iter()
-                    .filter(|(_, v)| v.is_number())
+                    .filter(|(_, v)| v.is_number() || v.is_boolean())
                     .map(|(k, _)| k.clone())
                     .collect();
                 // step and t first, the rest by name.
@@ -178,7 +178,7 @@ pub fn export_csv(
                         "topic {topic} has no field '{c}' (fields: {})",
                         obj.keys().cloned().collect::<Vec<_>>().join(", ")
                     ),
-                    Some(v) if !v.is_number() => anyhow::bail!(
+                    Some(v) if v.is_array() || v.is_object() => anyhow::bail!(
                         "field '{c}' of {topic} is an array; export writes scalar fields"
                     ),
                     _ => {}
@@ -186,7 +186,12 @@ pub fn export_csv(
             }
             writeln!(out, "{}", columns.join(","))?;
         }
-        let row: Vec<String> = columns.iter().map(|c| obj[c].to_string()).collect();
+        let cell = |v: &serde_json::Value| match v {
+            serde_json::Value::Bool(b) => u8::from(*b).to_string(),
+            serde_json::Value::String(s) => s.clone(),
+            v => v.to_string(),
+        };
+        let row: Vec<String> = columns.iter().map(|c| cell(&obj[c])).collect();
         writeln!(out, "{}", row.join(","))?;
         rows += 1;
         Ok(())
