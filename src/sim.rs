@@ -363,114 +363,13 @@ impl Simulation {
             shed_edge: self.midline.h(self.case.body.l, t_shed),
             last_level: Default::default(),
         };
-        let k = self.case.wake.k;
-        // The trial frame for increment u, and its position at t - k dt (shed vortex).
-        let frames = |u: Vector3<f64>| {
-            (
-                self.recoil.frame(speed, u, dt),
-                self.recoil.frame_before(speed, u, k),
-            )
-        };
-        let layer_error = |source| Divergence::BoundaryLayer { step, t, source };
         let active = self.recoil_start.is_some_and(|t_r| t >= t_r - 1e-9 * dt);
         let (trial, iterations, evaluations) = if active {
-            // Unknowns: (R, Theta), with the full recoil also R_X (indices into x).
-            let unknowns: &[usize] = if self.case.recoil.streamwise {
-                &[0, 1, 2]
-            } else {
-                &[1, 2]
-            };
-            let opts = recoil::Options {
-                tolerance: self.case.recoil.tolerance,
-                ..Default::default()
-            };
-            let guess = self.recoil.extrapolate();
-            // Residuals on the scale of the hydrodynamic force (the moment divided by the body
-            // length): the last step's, or at the first recoil step the first guess's.
-            let mut extra = 0;
-            let force_scale = match self.recoil.force_scale {
-                Some(f) => f,
-                None => {
-                    let (f0, s0) = frames(guess);
-                    extra += 1;
-                    let first = self.trial(&ctx, f0, s0, None).map_err(layer_error)?;
-                    first.forces.force.norm().max(1e-12)
-                }
-            };
-            let scale = Vector3::new(force_scale, force_scale, force_scale * self.case.body.l);
-            let increment = |x: &DVector<f64>| {
-                let mut u = Vector3::zeros();
-                for (&i, &v) in unknowns.iter().zip(x.iter()) {
-                    u[i] = v;
-                }
-                u
-            };
-            // Every iterate is kept, so the converged one need not be solved again; a
-            // boundary layer that fails in a trial ends the step with its own error. The
-            // Jacobian's columns hold the boundary layer at their base iterate's level: the
-            // skin friction barely moves with the recoil (the inertia and added mass, on
-            // dt^2, make the Jacobian), and this halves the layer's solves.
-            let mut trials: Vec<(Vector3<f64>, Trial)> = Vec::new();
-            let mut failed: Option<NotConverged> = None;
-            let mut residual = |x: &DVector<f64>, purpose: recoil::Purpose| {
-                let u = increment(x);
-                let (f, s) = frames(u);
-                // The column's base point is the iterate nearest to it (a step h away).
-                let frozen = match purpose {
-                    recoil::Purpose::Jacobian => trials
-                        .iter()
-                        .min_by(|a, b| (a.0 - u).norm().total_cmp(&(b.0 - u).norm()))
-                        .and_then(|(_, t)| t.layer.as_ref()),
-                    recoil::Purpose::Iterate => None,
-                };
-                match self.trial(&ctx, f, s, frozen) {
-                    Ok(trial) if purpose == recoil::Purpose::Jacobian => {
-                        let r = trial.residuals();
-                        DVector::from_iterator(
-                            unknowns.len(),
-                            unknowns.iter().map(|&i| r[i] / scale[i]),
-                        )
-                    }
-                    Ok(trial) => {
-                        let r = trial.residuals();
-                        trials.push((u, trial));
-                        DVector::from_iterator(
-                            unknowns.len(),
-                            unknowns.iter().map(|&i| r[i] / scale[i]),
-                        )
-                    }
-                    Err(e) => {
-                        failed.get_or_insert(e);
-                        DVector::from_element(unknowns.len(), f64::NAN)
-                    }
-                }
-            };
-            let x0 = DVector::from_iterator(unknowns.len(), unknowns.iter().map(|&i| guess[i]));
-            // A fresh finite-difference Jacobian every step: carrying the last step's
-            // Broyden-updated one cost more residuals (eel-recoil 8.4 against 6.1 a step,
-            // saithe-2d 5.3 against 5.0).
-            let solved = recoil::solve(&mut residual, x0, None, &opts);
-            if let Some(e) = failed {
-                return Err(layer_error(e));
-            }
-            let solved = solved.map_err(|source| Divergence::Recoil { step, t, source })?;
-            let u = increment(&solved.x);
-            let trial = trials
-                .into_iter()
-                .rev()
-                .find(|(x, _)| *x == u)
-                .map(|(_, trial)| trial)
-                .expect("the solution was evaluated");
-            self.recoil.force_scale = Some(trial.forces.force.norm().max(1e-12));
-            self.recoil.push(u);
-            (
-                trial,
-                solved.iterations as u64,
-                (solved.evaluations + extra) as u64,
-            )
+            self.solve_recoil(&ctx)?
         } else {
-            let (f, s) = frames(Vector3::zeros());
-            (self.trial(&ctx, f, s, None).map_err(layer_error)?, 0, 0)
+            let (f, s) = self.frames(Vector3::zeros());
+            let trial = self.trial(&ctx, f, s, None);
+            (trial.map_err(|e| self.layer_error(e))?, 0, 0)
         };
         let not_finite = |quantity| Divergence::NotFinite { step, t, quantity };
         if !all_finite(&trial.strengths.bound) {
@@ -506,6 +405,125 @@ impl Simulation {
         }
         self.bound_total = trial.strengths.bound.iter().sum();
         Ok(record)
+    }
+
+    /// The trial frame for recoil increment `u`, and its position at t - k dt (where the
+    /// vortex shed this step left the trailing edge).
+    fn frames(&self, u: Vector3<f64>) -> (Frame, Frame) {
+        let speed = self.case.speed();
+        (
+            self.recoil.frame(speed, u, self.dt),
+            self.recoil.frame_before(speed, u, self.case.wake.k),
+        )
+    }
+
+    fn layer_error(&self, source: NotConverged) -> Divergence {
+        Divergence::BoundaryLayer {
+            step: self.step,
+            t: self.step as f64 * self.dt,
+            source,
+        }
+    }
+
+    /// Solves this step's recoil (Section 3.3; with `recoil.streamwise` the full recoil of
+    /// Section 5.6) and returns the converged trial, the iterations and the residual
+    /// evaluations.
+    fn solve_recoil(&mut self, ctx: &StepContext) -> Result<(Trial, u64, u64), Divergence> {
+        let (step, t) = (self.step, self.step as f64 * self.dt);
+        // Unknowns: (R, Theta), with the full recoil also R_X (indices into x).
+        let unknowns: &[usize] = if self.case.recoil.streamwise {
+            &[0, 1, 2]
+        } else {
+            &[1, 2]
+        };
+        let opts = recoil::Options {
+            tolerance: self.case.recoil.tolerance,
+            ..Default::default()
+        };
+        let guess = self.recoil.extrapolate();
+        // Residuals on the scale of the hydrodynamic force (the moment divided by the body
+        // length): the last step's, or at the first recoil step the first guess's.
+        let mut extra = 0;
+        let force_scale = match self.recoil.force_scale {
+            Some(f) => f,
+            None => {
+                let (f0, s0) = self.frames(guess);
+                extra += 1;
+                let first = self.trial(ctx, f0, s0, None);
+                first
+                    .map_err(|e| self.layer_error(e))?
+                    .forces
+                    .force
+                    .norm()
+                    .max(1e-12)
+            }
+        };
+        let scale = Vector3::new(force_scale, force_scale, force_scale * self.case.body.l);
+        let increment = |x: &DVector<f64>| {
+            let mut u = Vector3::zeros();
+            for (&i, &v) in unknowns.iter().zip(x.iter()) {
+                u[i] = v;
+            }
+            u
+        };
+        // Every iterate is kept, so the converged one need not be solved again; a boundary
+        // layer that fails in a trial ends the step with its own error. The Jacobian's
+        // columns hold the boundary layer at their base iterate's level: the skin friction
+        // barely moves with the recoil (the inertia and added mass, on dt^2, make the
+        // Jacobian), and this halves the layer's solves.
+        let mut trials: Vec<(Vector3<f64>, Trial)> = Vec::new();
+        let mut failed: Option<NotConverged> = None;
+        let mut residual = |x: &DVector<f64>, purpose: recoil::Purpose| {
+            let u = increment(x);
+            let (f, s) = self.frames(u);
+            // A column's base point is the iterate nearest to it (a step h away).
+            let frozen = match purpose {
+                recoil::Purpose::Jacobian => trials
+                    .iter()
+                    .min_by(|a, b| (a.0 - u).norm().total_cmp(&(b.0 - u).norm()))
+                    .and_then(|(_, t)| t.layer.as_ref()),
+                recoil::Purpose::Iterate => None,
+            };
+            match self.trial(ctx, f, s, frozen) {
+                Ok(trial) => {
+                    let r = trial.residuals();
+                    if purpose == recoil::Purpose::Iterate {
+                        trials.push((u, trial));
+                    }
+                    DVector::from_iterator(
+                        unknowns.len(),
+                        unknowns.iter().map(|&i| r[i] / scale[i]),
+                    )
+                }
+                Err(e) => {
+                    failed.get_or_insert(e);
+                    DVector::from_element(unknowns.len(), f64::NAN)
+                }
+            }
+        };
+        let x0 = DVector::from_iterator(unknowns.len(), unknowns.iter().map(|&i| guess[i]));
+        // A fresh finite-difference Jacobian every step: carrying the last step's
+        // Broyden-updated one cost more residuals (eel-recoil 8.4 against 6.1 a step,
+        // saithe-2d 5.3 against 5.0).
+        let solved = recoil::solve(&mut residual, x0, None, &opts);
+        if let Some(e) = failed {
+            return Err(self.layer_error(e));
+        }
+        let solved = solved.map_err(|source| Divergence::Recoil { step, t, source })?;
+        let u = increment(&solved.x);
+        let trial = trials
+            .into_iter()
+            .rev()
+            .find(|(x, _)| *x == u)
+            .map(|(_, trial)| trial)
+            .expect("the solution was evaluated");
+        self.recoil.force_scale = Some(trial.forces.force.norm().max(1e-12));
+        self.recoil.push(u);
+        Ok((
+            trial,
+            solved.iterations as u64,
+            (solved.evaluations + extra) as u64,
+        ))
     }
 
     /// Keeps the converged trial's boundary-layer level, or starts the layer (quasi-steady
