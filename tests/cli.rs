@@ -113,6 +113,16 @@ fn run_writes_a_recording_that_reads_back() {
     assert_eq!(o.status.code(), Some(2));
 }
 
+/// The report of tests/python/read_mcap.py on a recording.
+fn python_report(path: &Path) -> serde_json::Value {
+    let o = Command::new("python3")
+        .args(["tests/python/read_mcap.py", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 /// Python's `mcap` package reads the same file: topics, counts, schemas, cl values.
 #[test]
 fn python_mcap_reads_the_recording() {
@@ -122,12 +132,7 @@ fn python_mcap_reads_the_recording() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("w.mcap");
     assert!(short_wagner(&out).status.success());
-    let o = Command::new("python3")
-        .args(["tests/python/read_mcap.py", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let report = python_report(&out);
     let counts: BTreeMap<String, u64> = serde_json::from_value(report["counts"].clone()).unwrap();
     assert_eq!(counts, TOPICS.iter().map(|t| (t.to_string(), 25)).collect());
     assert_eq!(report["schema_encoding"], "jsonschema");
@@ -181,12 +186,7 @@ fn python_reads_the_drag_and_beam_topics() {
             .skip(1)
             .all(|l| l.ends_with(",0") || l.ends_with(",1"))
     );
-    let o = Command::new("python3")
-        .args(["tests/python/read_mcap.py", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let report = python_report(&out);
     assert_eq!(report["counts"]["/drag"], 10);
     assert_eq!(report["counts"]["/beam"], 110);
     let contract: [(&str, &[&str]); 3] = [
