@@ -386,9 +386,18 @@ fn run(
     if !beams.is_empty() {
         let (t, m): (Vec<f64>, Vec<Vec<f64>>) = moments.into_iter().unzip();
         let max_m = m.iter().flatten().fold(0.0, |a: f64, x| a.max(x.abs()));
+        // A wave that crosses 0.2 < s < 0.8 in under a twelfth of a period (30 degrees of
+        // phase) is reported as standing.
         let speed = period
-            .and_then(|p| undulate::beam::wave_speed(&moment_s, &t, &m, 0.2, 0.8, p))
-            .map_or("none".to_string(), |c| format!("{c:.2}"));
+            .and_then(|p| {
+                let c = undulate::beam::wave_speed(&moment_s, &t, &m, 0.2, 0.8, p)?;
+                Some(if 0.6 / c.abs() < p / 12.0 {
+                    format!("{c:.1} (a standing wave: under 30 degrees of phase along it)")
+                } else {
+                    format!("{c:.2}")
+                })
+            })
+            .unwrap_or_else(|| "none".to_string());
         let tail = history
             .iter()
             .filter_map(|h| h.beam)
