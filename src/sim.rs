@@ -17,6 +17,8 @@ use crate::kinematics::{BodySamples, Frame, Midline};
 use crate::recoil::{self, RecoilError};
 use crate::record::{Body, Loads, Recoil, Sink, StepRecord, messages};
 use nalgebra::{DVector, Vector3};
+use std::cell::RefCell;
+use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A run that stopped: a non-finite value, or a recoil that did not converge.
@@ -140,8 +142,10 @@ struct Trial {
     dp: Vec<f64>,
     /// Outer velocity relative to the body on each side at the collocation points (2.71).
     side_velocity: Sides<Vec<f64>>,
-    /// The boundary layer's next level and its skin friction, once the layer has started.
-    layer: Option<(Level, Friction)>,
+    /// The boundary layer's next level and its skin friction, once the layer has started
+    /// (shared: Jacobian trials reuse their base iterate's, and the next trial starts
+    /// Newton from it).
+    layer: Option<Rc<(Level, Friction)>>,
     forces: Forces,
     /// Body inertia: d/dt of X momentum, Z momentum and angular momentum about the frame
     /// origin (the sections' rotational inertia included).
@@ -167,7 +171,7 @@ struct StepContext {
     t_shed: f64,
     shed_edge: crate::kinematics::PointMotion,
     /// The last trial's boundary-layer level: Newton's start for the next trial's.
-    last_level: std::cell::RefCell<Option<Level>>,
+    last_level: RefCell<Option<Rc<(Level, Friction)>>>,
 }
 
 /// A simulation in progress: the case, its discretisation and the flow state.
@@ -191,6 +195,10 @@ pub struct Simulation {
     depth: Vec<f64>,
     layer: Option<BodyLayer>,
     layer_start: Option<f64>,
+    /// Arc lengths of the collocation points, and of the boundary-layer stations on l (empty
+    /// without a boundary layer).
+    colloc_s: Vec<f64>,
+    stations: Vec<f64>,
 }
 
 fn running_sum(gamma: &[f64]) -> Vec<f64> {
@@ -220,6 +228,11 @@ impl Simulation {
             panel_mass,
             depth,
             layer: None,
+            colloc_s: panels.s_colloc(),
+            stations: case
+                .boundary_layer
+                .as_ref()
+                .map_or_else(Vec::new, |cfg| cfg.grid().s),
             layer_start: case.boundary_layer_start(),
             midline: case.midline(),
             sample_s: panels.sample_points(),
@@ -245,7 +258,7 @@ impl Simulation {
         step: &StepContext,
         frame: Frame,
         shed_frame: Frame,
-        frozen: Option<&(Level, Friction)>,
+        frozen: Option<&Rc<(Level, Friction)>>,
     ) -> Result<Trial, NotConverged> {
         let (samples, influence) = (&step.samples, &step.influence);
         let t = samples.t;
@@ -270,12 +283,14 @@ impl Simulation {
         let side_velocity = side_velocities(&geom, &slip, &strengths.bound);
         let layer = match (&self.layer, &self.case.boundary_layer) {
             (Some(_), Some(_)) if frozen.is_some() => frozen.cloned(),
-            (Some(layer), Some(cfg)) => {
-                let edge = self.edge_at_stations(cfg, &side_velocity);
-                let level = layer.level(edge, self.dt, t, step.last_level.borrow().as_ref())?;
-                step.last_level.replace(Some(level.clone()));
+            (Some(layer), Some(_)) => {
+                let edge = self.edge_at_stations(&side_velocity);
+                let guess = step.last_level.borrow().clone();
+                let level = layer.level(edge, self.dt, t, guess.as_deref().map(|g| &g.0))?;
                 let friction = layer.friction(&level, &self.panels.s, &self.depth);
-                Some((level, friction))
+                let both = Rc::new((level, friction));
+                step.last_level.replace(Some(both.clone()));
+                Some(both)
             }
             _ => None,
         };
@@ -292,7 +307,7 @@ impl Simulation {
             self.case.suction_fraction(),
         );
         let origin = frame.origin(t);
-        let friction = layer.as_ref().map(|(_, f)| f);
+        let friction = layer.as_deref().map(|(_, f)| f);
         let forces = Forces::integrate(&geom, &dp, suction, friction, origin);
         let inertia = self.inertia(&geom, origin);
         Ok(Trial {
@@ -309,16 +324,12 @@ impl Simulation {
         })
     }
 
-    fn edge_at_stations(
-        &self,
-        cfg: &crate::boundary_layer::body::BoundaryLayerSection,
-        side_velocity: &Sides<Vec<f64>>,
-    ) -> Sides<Vec<f64>> {
+    fn edge_at_stations(&self, side_velocity: &Sides<Vec<f64>>) -> Sides<Vec<f64>> {
         BodyLayer::edge_at_stations(
-            cfg,
+            &self.stations,
             self.case.body.l,
             self.case.speed(),
-            &self.panels.s_colloc(),
+            &self.colloc_s,
             side_velocity,
         )
     }
@@ -533,9 +544,9 @@ impl Simulation {
             return;
         };
         match (&mut self.layer, &trial.layer) {
-            (Some(layer), Some((level, _))) => layer.accept(level.clone()),
+            (Some(layer), Some(both)) => layer.accept(both.0.clone()),
             (None, _) if self.layer_start.is_some_and(|t0| t >= t0 - 1e-9 * self.dt) => {
-                let edge = self.edge_at_stations(cfg, &trial.side_velocity);
+                let edge = self.edge_at_stations(&trial.side_velocity);
                 self.layer = Some(BodyLayer::start(
                     cfg,
                     self.case.speed(),
@@ -558,7 +569,7 @@ impl Simulation {
         let step = self.step;
         let geom = &trial.geom;
         let forces = &trial.forces;
-        let sc = self.panels.s_colloc();
+        let sc = self.colloc_s.clone();
         let xs = |v: &[Vec2]| v.iter().map(|p| p.x).collect::<Vec<_>>();
         let zs = |v: &[Vec2]| v.iter().map(|p| p.y).collect::<Vec<_>>();
         let q = 0.5 * self.case.speed().powi(2) * self.case.body.l;
@@ -635,7 +646,7 @@ impl Simulation {
     /// recoil conditions sum (so the tail values are minus the recoil residuals).
     fn beam_loads(&self, trial: &Trial) -> BeamLoads {
         let geom = &trial.geom;
-        let friction = trial.layer.as_ref().map(|(_, f)| f);
+        let friction = trial.layer.as_deref().map(|(_, f)| f);
         let forces = panel_forces(geom, &trial.dp, friction);
         let mut out = BeamLoads {
             nodes: geom.nodes.clone(),
@@ -700,7 +711,7 @@ impl Simulation {
 
     /// The /drag message of a trial whose forces included the boundary layer.
     fn drag_record(&self, trial: &Trial, t: f64) -> Option<messages::Drag> {
-        let ((level, friction), layer) = (trial.layer.as_ref()?, self.layer.as_ref()?);
+        let ((level, friction), layer) = (trial.layer.as_deref()?, self.layer.as_ref()?);
         let [upper, lower] = layer.drag_per_length(level);
         let [backflow_upper, backflow_lower] = level.backflow();
         Some(messages::Drag {

@@ -144,18 +144,17 @@ impl BodyLayer {
     }
 
     /// The panel method's outer velocities at arc lengths `sc` (collocation points), splined
-    /// onto the stations and put on U (Section 5.3.3).
+    /// onto the `stations` (on l) and put on U (Section 5.3.3).
     pub fn edge_at_stations(
-        cfg: &BoundaryLayerSection,
+        stations: &[f64],
         length: f64,
         speed: f64,
         sc: &[f64],
         side_velocity: &Sides<Vec<f64>>,
     ) -> Sides<Vec<f64>> {
-        let grid = cfg.grid();
         [0, 1].map(|k| {
             let spline = Spline::new(sc, &side_velocity[k]).expect("collocation points increase");
-            grid.s
+            stations
                 .iter()
                 .map(|&s| spline.eval(s * length).0 / speed)
                 .collect()
