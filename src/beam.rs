@@ -66,7 +66,8 @@ pub struct BeamSolution {
 
 impl BeamLoads {
     /// Integrates from the nose (F(0) = M(0) = 0) by exact sums of the discrete loads; node 0
-    /// is just ahead of the nose load.
+    /// is just ahead of the nose load. The sums run along the body: the moment about node k
+    /// is the loads' moment about the nose minus that of their resultant at node k.
     pub fn solve(&self, model: BeamModel, normal: &[Vec2]) -> BeamSolution {
         let n = self.nodes.len();
         let mut out = BeamSolution {
@@ -79,29 +80,29 @@ impl BeamLoads {
             s: self.s[0],
             force: self.nose,
         };
+        let origin = self.nodes[0];
+        // Resultant, its moment about the nose (large) or first moment in s of its lateral
+        // part (small), and the couples, over the loads ahead of the current node.
+        let first_moment = |l: &PointLoad| match model {
+            BeamModel::Large => wedge(l.point - origin, l.force),
+            BeamModel::Small | BeamModel::SmallRotary => l.s * l.force.y,
+        };
+        let (mut force, mut about_nose, mut couples) = (nose.force, first_moment(&nose), 0.0);
         for k in 1..n {
-            let (at, s_at) = (self.nodes[k], self.s[k]);
-            let segments = self.loads[..k].iter().flatten().chain([&nose]);
-            let (mut force, mut moment) = (Vec2::zeros(), 0.0);
-            match model {
-                BeamModel::Large => {
-                    for l in segments {
-                        force += l.force;
-                        moment += wedge(l.point - at, l.force);
-                    }
-                    moment += self.couples[..k].iter().sum::<f64>();
-                }
-                BeamModel::Small | BeamModel::SmallRotary => {
-                    // Lateral loads with arms along the arc length (6.17): M(s) = int F ds.
-                    for l in segments {
-                        force += l.force;
-                        moment += (s_at - l.s) * l.force.y;
-                    }
-                    if model == BeamModel::SmallRotary {
-                        moment -= self.spin[..k].iter().sum::<f64>();
-                    }
-                }
+            for l in &self.loads[k - 1] {
+                force += l.force;
+                about_nose += first_moment(l);
             }
+            couples += match model {
+                BeamModel::Large => self.couples[k - 1],
+                BeamModel::SmallRotary => -self.spin[k - 1],
+                BeamModel::Small => 0.0,
+            };
+            let moment = match model {
+                BeamModel::Large => about_nose - wedge(self.nodes[k] - origin, force),
+                // Lateral loads with arms along the arc length (6.17): M(s) = int F ds.
+                BeamModel::Small | BeamModel::SmallRotary => self.s[k] * force.y - about_nose,
+            } + couples;
             // The internal force at the cut is what the segment ahead of it needs.
             let internal = -force;
             let nk = normal_at(normal, k);
