@@ -19,16 +19,9 @@ fn oscillation(
     periods: usize,
 ) -> Vec<(f64, Vec<f64>)> {
     let n = grid.s.len();
-    let reduced = |bl: &BoundaryLayer| -> Vec<f64> {
-        bl.wall_shear()
-            .iter()
-            .zip(&grid.s)
-            .map(|(e, s)| e * s.sqrt())
-            .collect()
-    };
-    let mut steady = BoundaryLayer::blasius_start(grid.clone(), &vec![1.0; n], scheme);
-    steady.advance(&vec![1.0; n], None, 0.0).unwrap();
-    let base = reduced(&steady);
+    let base = BoundaryLayer::steady_plate(grid.clone(), scheme)
+        .unwrap()
+        .reduced_skin_friction();
     let dt = 2.0 * PI / omega / steps as f64;
     let edge_at = |t: f64| vec![1.0 + B * (omega * t).cos(); n];
     // Start where U equals its mean, from the mean flow's Blasius layer: a start at U = 1 + B
@@ -40,7 +33,8 @@ fn oscillation(
         let t = t0 + k as f64 * dt;
         bl.advance(&edge_at(t), Some(dt), t).unwrap();
         if k > steps * (periods - 1) {
-            let osc = reduced(&bl)
+            let osc = bl
+                .reduced_skin_friction()
                 .iter()
                 .zip(&base)
                 .map(|(a, b)| (a - b) / B)

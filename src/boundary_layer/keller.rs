@@ -109,6 +109,24 @@ impl BoundaryLayer {
         self.profiles.iter().map(|p| p.e[0]).collect()
     }
 
+    /// The reduced skin friction E sqrt(s) = c_f sqrt(Re_s) / 2 at every station (eq 5.45).
+    pub fn reduced_skin_friction(&self) -> Vec<f64> {
+        self.profiles
+            .iter()
+            .zip(&self.grid.s)
+            .map(|(p, s)| p.e[0] * s.sqrt())
+            .collect()
+    }
+
+    /// The steady layer on a flat plate in the uniform stream U = 1 on `grid` (the reference
+    /// the oscillating-stream tests take the oscillation from).
+    pub fn steady_plate(grid: Grid, scheme: Scheme) -> Result<Self, NotConverged> {
+        let edge = vec![1.0; grid.s.len()];
+        let mut bl = BoundaryLayer::blasius_start(grid, &edge, scheme);
+        bl.advance(&edge, None, 0.0)?;
+        Ok(bl)
+    }
+
     /// Integral of the wall shear over the body, int_0^{s_last} E ds: the trapezoidal rule on
     /// the stations and, ahead of s_0, the quasi-steady Blasius layer (E sqrt(s) constant).
     /// The one-sided drag is this over sqrt(Re) (eq 5.22).
@@ -430,11 +448,9 @@ mod tests {
 
     fn worst_wall_shear_error(bl: &BoundaryLayer) -> f64 {
         let errors: Vec<f64> = bl
-            .grid
-            .s
+            .reduced_skin_friction()
             .iter()
-            .zip(bl.wall_shear())
-            .map(|(s, e)| (e * s.sqrt() / 0.332_057 - 1.0).abs())
+            .map(|r| (r / 0.332_057 - 1.0).abs())
             .collect();
         assert!(errors.iter().all(|e| e.is_finite()));
         errors.into_iter().fold(0.0, f64::max)

@@ -54,17 +54,9 @@ fn oscillating_stream(
     );
     let cfg = case.boundary_layer.clone().expect("the case has a layer");
     let grid = cfg.grid();
-    let n = grid.s.len();
-    let mut steady = BoundaryLayer::blasius_start(grid.clone(), &vec![1.0; n], cfg.scheme);
-    steady
-        .advance(&vec![1.0; n], None, 0.0)
-        .expect("steady plate");
-    let base: Vec<f64> = steady
-        .wall_shear()
-        .iter()
-        .zip(&grid.s)
-        .map(|(e, s)| e * s.sqrt())
-        .collect();
+    let base = BoundaryLayer::steady_plate(grid.clone(), cfg.scheme)
+        .expect("steady plate")
+        .reduced_skin_friction();
     let mut worst: f64 = 0.0;
     for r in &recs[recs.len() - steps_per_period..] {
         let d = r.drag.as_ref().expect("the layer has started");
