@@ -182,14 +182,6 @@ impl BodyLayer {
         Ok(Level::new([upper?, lower?], edge))
     }
 
-    /// The current time level.
-    pub fn current(&self) -> Level {
-        Level::new(
-            [0, 1].map(|k| self.sides[k].profiles.clone()),
-            [0, 1].map(|k| self.sides[k].edge.clone()),
-        )
-    }
-
     pub fn accept(&mut self, level: Level) {
         let Level { profiles, edge, .. } = level;
         for (k, (p, e)) in profiles.into_iter().zip(edge).enumerate() {

@@ -131,11 +131,8 @@ impl BoundaryLayer {
     /// the stations and, ahead of s_0, the quasi-steady Blasius layer (E sqrt(s) constant).
     /// The one-sided drag is this over sqrt(Re) (eq 5.22).
     pub fn wall_shear_integral(&self) -> f64 {
-        let (s, e) = (&self.grid.s, self.wall_shear());
-        let nose = 2.0 * e[0] * s[0];
-        nose + (1..s.len())
-            .map(|i| 0.5 * (e[i] + e[i - 1]) * (s[i] - s[i - 1]))
-            .sum::<f64>()
+        let s = &self.grid.s;
+        super::body::wall_shear_integral(s, &self.wall_shear(), s[s.len() - 1])
     }
 
     /// Solves the next time level `dt` later (or the steady problem when `dt` is `None`) for
