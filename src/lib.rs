@@ -13,6 +13,7 @@ pub mod beam;
 pub mod body;
 pub mod boundary_layer;
 pub mod case;
+pub mod field;
 pub mod flow;
 pub mod kinematics;
 pub mod recoil;

@@ -1,0 +1,297 @@
+//! The flow at one recorded step, rebuilt from the recording alone (spec piv.md 3.1): bound
+//! vortices at the panels' quarter chords with `/loads.gamma`, the free vortices of `/wake`,
+//! the kernel, speed and length of the case in the file's metadata.
+
+use crate::Vec2;
+use crate::case::{Case, FlowKind};
+use crate::flow::kernel::Kernel;
+use crate::record::messages::{Body, Loads, Recoil, Wake};
+use crate::record::reader::{Item, Recording};
+use anyhow::{Context, bail};
+
+/// Which recorded step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepSelector {
+    /// Step number (1 for the first solved step).
+    Step(u64),
+    /// The step nearest to time t.
+    Time(f64),
+    /// The step nearest to tail-beat phase `phase` (radians, 0 at the tail's up-crossing) in
+    /// cycle `cycle` (0 the first complete one; None the last complete one).
+    Phase { phase: f64, cycle: Option<usize> },
+}
+
+/// Everything the field at one step depends on.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    pub step: u64,
+    pub t: f64,
+    pub case: Case,
+    pub kernel: Kernel,
+    pub body: Body,
+    pub loads: Loads,
+    pub wake: Wake,
+    /// Recoil frame at this step, if the recording has `/recoil` there.
+    pub recoil: Option<Recoil>,
+    /// Bound vortex positions, quarter chord of each panel (as `BodyGeometry::new` places them).
+    pub bound_at: Vec<Vec2>,
+    pub wake_at: Vec<Vec2>,
+}
+
+/// Per recorded step: its time, which of the needed topics it has, the tail's lateral
+/// position.
+#[derive(Clone, Copy, Debug, Default)]
+struct StepIndex {
+    step: u64,
+    t: f64,
+    body: bool,
+    loads: bool,
+    wake: bool,
+    tail_z: f64,
+}
+
+impl StepIndex {
+    fn complete(&self) -> bool {
+        self.body && self.loads && self.wake
+    }
+}
+
+impl Snapshot {
+    /// The case a recording was made with (its `case` metadata).
+    pub fn case_of(rec: &Recording) -> anyhow::Result<Case> {
+        let meta = rec.metadata()?;
+        let toml = meta
+            .get("case")
+            .and_then(|m| m.get("toml"))
+            .context("the recording has no `case` metadata (not written by undulate run)")?;
+        Ok(Case::parse(toml, &[])?)
+    }
+
+    /// The step of `rec` chosen by `which`, which must have `/body`, `/loads` and `/wake`.
+    pub fn from_recording(rec: &Recording, which: StepSelector) -> anyhow::Result<Snapshot> {
+        let case = Self::flow_case(rec)?;
+        let step = Self::choose(&Self::index(rec)?, which)?;
+        let mut found = None;
+        Self::scan(
+            rec,
+            &case,
+            |n| n == step,
+            |snap| {
+                found = Some(snap);
+                Ok(())
+            },
+        )?;
+        found.with_context(|| format!("step {step} vanished from the recording"))
+    }
+
+    /// Calls `f` with every step of `rec` that has `/body`, `/loads` and `/wake`, in order,
+    /// reading the file once.
+    pub fn each(
+        rec: &Recording,
+        f: impl FnMut(Snapshot) -> anyhow::Result<()>,
+    ) -> anyhow::Result<()> {
+        let case = Self::flow_case(rec)?;
+        Self::scan(rec, &case, |_| true, f)
+    }
+
+    /// The case of a recording whose model has a flow field.
+    fn flow_case(rec: &Recording) -> anyhow::Result<Case> {
+        let case = Self::case_of(rec)?;
+        if case.flow.model != FlowKind::Panels {
+            bail!(
+                "the {:?} model has no vortex wake: its recordings hold no flow field",
+                case.flow.model
+            );
+        }
+        Ok(case)
+    }
+
+    /// One pass over the messages, grouping those of the steps `wanted` accepts.
+    fn scan(
+        rec: &Recording,
+        case: &Case,
+        wanted: impl Fn(u64) -> bool,
+        mut f: impl FnMut(Snapshot) -> anyhow::Result<()>,
+    ) -> anyhow::Result<()> {
+        #[derive(Default)]
+        struct Parts {
+            step: u64,
+            body: Option<Body>,
+            loads: Option<Loads>,
+            wake: Option<Wake>,
+            recoil: Option<Recoil>,
+        }
+        let mut parts = Parts::default();
+        let mut flush = |parts: Parts| -> anyhow::Result<()> {
+            if let (Some(body), Some(loads), Some(wake)) = (parts.body, parts.loads, parts.wake) {
+                f(Self::assemble(
+                    case,
+                    parts.step,
+                    body,
+                    loads,
+                    wake,
+                    parts.recoil,
+                )?)?;
+            }
+            Ok(())
+        };
+        rec.for_each(|item| {
+            let Item::Message { topic, data, .. } = item else {
+                return Ok(());
+            };
+            if !matches!(topic, "/body" | "/loads" | "/wake" | "/recoil") {
+                return Ok(());
+            }
+            let step = step_of(data)?;
+            if !wanted(step) {
+                return Ok(());
+            }
+            if step != parts.step {
+                flush(std::mem::replace(
+                    &mut parts,
+                    Parts {
+                        step,
+                        ..Default::default()
+                    },
+                ))?;
+            }
+            match topic {
+                "/body" => parts.body = Some(serde_json::from_slice(data)?),
+                "/loads" => parts.loads = Some(serde_json::from_slice(data)?),
+                "/wake" => parts.wake = Some(serde_json::from_slice(data)?),
+                _ => parts.recoil = Some(serde_json::from_slice(data)?),
+            }
+            Ok(())
+        })?;
+        flush(parts)
+    }
+
+    fn assemble(
+        case: &Case,
+        step: u64,
+        body: Body,
+        loads: Loads,
+        wake: Wake,
+        recoil: Option<Recoil>,
+    ) -> anyhow::Result<Snapshot> {
+        if body.x.len() != loads.gamma.len() + 1 {
+            bail!(
+                "step {step}: /body has {} nodes but /loads {} bound vortices",
+                body.x.len(),
+                loads.gamma.len()
+            );
+        }
+        let node = |i: usize| Vec2::new(body.x[i], body.z[i]);
+        let bound_at = (0..loads.gamma.len())
+            .map(|j| node(j) + 0.25 * (node(j + 1) - node(j)))
+            .collect();
+        let wake_at = wake
+            .x
+            .iter()
+            .zip(&wake.z)
+            .map(|(&x, &z)| Vec2::new(x, z))
+            .collect();
+        Ok(Snapshot {
+            step,
+            t: body.t,
+            kernel: case.kernel(),
+            case: case.clone(),
+            body,
+            loads,
+            wake,
+            recoil,
+            bound_at,
+            wake_at,
+        })
+    }
+
+    /// Steps of the recording with their times and the tail's lateral position.
+    fn index(rec: &Recording) -> anyhow::Result<Vec<StepIndex>> {
+        #[derive(serde::Deserialize)]
+        struct Header {
+            step: u64,
+            t: f64,
+            #[serde(default)]
+            z: Vec<f64>,
+        }
+        let mut index: Vec<StepIndex> = Vec::new();
+        rec.for_each(|item| {
+            let Item::Message { topic, data, .. } = item else {
+                return Ok(());
+            };
+            if !matches!(topic, "/body" | "/loads" | "/wake") {
+                return Ok(());
+            }
+            let h: Header = serde_json::from_slice(data)?;
+            if index.last().is_none_or(|s| s.step != h.step) {
+                index.push(StepIndex {
+                    step: h.step,
+                    t: h.t,
+                    ..Default::default()
+                });
+            }
+            let entry = index.last_mut().expect("pushed");
+            match topic {
+                "/body" => {
+                    entry.body = true;
+                    entry.tail_z = h.z.last().copied().unwrap_or(0.0);
+                }
+                "/loads" => entry.loads = true,
+                _ => entry.wake = true,
+            }
+            Ok(())
+        })?;
+        Ok(index)
+    }
+
+    /// The recorded step `which` names (spec 3.5: nearest step in time; phase from the
+    /// tail's up-crossings).
+    fn choose(index: &[StepIndex], which: StepSelector) -> anyhow::Result<u64> {
+        let usable: Vec<&StepIndex> = index.iter().filter(|s| s.complete()).collect();
+        let Some(last) = usable.last() else {
+            bail!(
+                "no step of the recording has /body, /loads and /wake together (see [output] *_every)"
+            );
+        };
+        let nearest = |t: f64| {
+            usable
+                .iter()
+                .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()))
+                .map(|s| s.step)
+                .expect("not empty")
+        };
+        match which {
+            StepSelector::Step(n) => {
+                if usable.iter().any(|s| s.step == n) {
+                    Ok(n)
+                } else {
+                    bail!(
+                        "--step {n}: the recording has /body, /loads and /wake together at steps {}..={} every {} (nearest: {})",
+                        usable[0].step,
+                        last.step,
+                        usable.get(1).map_or(1, |s| s.step - usable[0].step),
+                        nearest(n as f64 * (last.t / last.step as f64))
+                    )
+                }
+            }
+            StepSelector::Time(t) => Ok(nearest(t)),
+            StepSelector::Phase { phase, cycle } => {
+                let (times, z): (Vec<f64>, Vec<f64>) = index
+                    .iter()
+                    .filter(|s| s.body)
+                    .map(|s| (s.t, s.tail_z))
+                    .unzip();
+                let t = super::phase::time_at_phase(&times, &z, phase, cycle)?;
+                Ok(nearest(t))
+            }
+        }
+    }
+}
+
+fn step_of(data: &[u8]) -> anyhow::Result<u64> {
+    #[derive(serde::Deserialize)]
+    struct StepOnly {
+        step: u64,
+    }
+    Ok(serde_json::from_slice::<StepOnly>(data)?.step)
+}

@@ -1,0 +1,228 @@
+//! The simulated flow field rebuilt from recordings alone (spec piv.md 7 C): no-penetration
+//! and Kelvin at every step, the steady plate against the exact vortex sheet, the frames.
+
+mod common;
+
+use common::undulate;
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+use undulate::Vec2;
+use undulate::field::{FrameKind, Sampling, Snapshot, StepSelector};
+use undulate::record::reader::Recording;
+
+fn record(case: &str, dir: &Path, set: &[&str]) -> PathBuf {
+    let out = dir.join(format!("{case}.mcap"));
+    let mut args = vec!["run", case, "--out", out.to_str().unwrap()];
+    for s in set {
+        args.extend(["--set", s]);
+    }
+    let run = undulate(&args);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    out
+}
+
+/// Largest normal velocity of the fluid relative to the body at the collocation points, and
+/// the total circulation, over every step (spec 7 C3).
+fn worst_penetration_and_kelvin(path: &Path) -> (f64, f64, u64) {
+    let (mut worst, mut kelvin, mut steps) = (0.0_f64, 0.0_f64, 0);
+    Snapshot::each(&Recording::open(path).unwrap(), |snap| {
+        let b = &snap.body;
+        let colloc: Vec<Vec2> =
+            b.xc.iter()
+                .zip(&b.zc)
+                .map(|(&x, &z)| Vec2::new(x, z))
+                .collect();
+        let q = snap.velocity(&colloc, FrameKind::Lab, Sampling::Solver);
+        for (i, q) in q.iter().enumerate() {
+            let rel = (q - Vec2::new(b.u[i], b.w[i])).dot(&Vec2::new(b.nx[i], b.nz[i]));
+            worst = worst.max(rel.abs());
+        }
+        kelvin = kelvin.max(snap.total_circulation().abs());
+        steps += 1;
+        Ok(())
+    })
+    .unwrap();
+    (worst, kelvin, steps)
+}
+
+#[test]
+fn no_penetration_and_kelvin_from_recordings_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    for (case, set, steps) in [
+        ("wagner", vec![], 500),
+        ("pitch-heave", vec![], 800),
+        ("saithe-2d", vec!["time.periods=2"], 400),
+    ] {
+        let (pen, kelvin, n) = worst_penetration_and_kelvin(&record(case, dir.path(), &set));
+        eprintln!(
+            "{case}: {n} steps, max |(u - V_b).n| = {pen:.2e}, max |sum Gamma| = {kelvin:.2e}"
+        );
+        assert_eq!(n, steps, "{case}");
+        assert!(pen <= 1e-12, "{case}: normal velocity {pen:e}");
+        assert!(kelvin <= 1e-13, "{case}: total circulation {kelvin:e}");
+    }
+}
+
+/// Velocity of the exact steady flat-plate sheet gamma(s) = 2 U sin(alpha) sqrt((l - s)/s)
+/// from leading edge `le` to trailing edge `te`, by the trapezoid rule in theta with
+/// s = l (1 - cos theta)/2 (the integrand is smooth and even-periodic: spectral accuracy).
+fn exact_sheet(p: Vec2, le: Vec2, te: Vec2, speed: f64, alpha: f64) -> Vec2 {
+    let n = 4000;
+    let l = (te - le).norm();
+    let point = undulate::flow::kernel::Kernel {
+        model: undulate::flow::kernel::CoreModel::Rankine,
+        radius: 0.0,
+    };
+    (0..=n)
+        .map(|i| {
+            let theta = PI * i as f64 / n as f64;
+            let w = if i == 0 || i == n { 0.5 } else { 1.0 } * PI / n as f64;
+            // gamma ds = U l sin(alpha) (1 + cos theta) d theta
+            let strength = speed * l * alpha.sin() * (1.0 + theta.cos()) * w;
+            let at = le + 0.5 * (1.0 - theta.cos()) * (te - le);
+            strength * point.unit_velocity(p, at)
+        })
+        .fold(Vec2::zeros(), |a, b| a + b)
+}
+
+/// Spec 7 C4: the steady plate's field on the circle R = l about mid-chord against the exact
+/// sheet; second order in N.
+#[test]
+fn steady_plate_field_matches_the_exact_sheet() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut errors = Vec::new();
+    for n in [20, 40, 80] {
+        let path = record("plate-steady", dir.path(), &[&format!("body.N={n}")]);
+        let snap =
+            Snapshot::from_recording(&Recording::open(&path).unwrap(), StepSelector::Step(1))
+                .unwrap();
+        let last = snap.body.x.len() - 1;
+        let le = Vec2::new(snap.body.x[0], snap.body.z[0]);
+        let te = Vec2::new(snap.body.x[last], snap.body.z[last]);
+        let alpha = (le.y - te.y).atan2(te.x - le.x);
+        let mid = 0.5 * (le + te);
+        let ring: Vec<Vec2> = (0..360)
+            .map(|k| mid + Vec2::new((k as f64).to_radians().cos(), (k as f64).to_radians().sin()))
+            .collect();
+        let model = snap.velocity(&ring, FrameKind::Lab, Sampling::Solver);
+        let exact: Vec<Vec2> = ring
+            .iter()
+            .map(|&p| exact_sheet(p, le, te, 1.0, alpha))
+            .collect();
+        let scale = exact.iter().map(|q| q.norm()).fold(0.0, f64::max);
+        let err = model
+            .iter()
+            .zip(&exact)
+            .map(|(m, e)| (m - e).norm())
+            .fold(0.0, f64::max)
+            / scale;
+        eprintln!(
+            "plate-steady N = {n}: alpha = {:.6} rad, max |u - u_exact| / max |u_exact| on R = l: {err:.3e}",
+            alpha
+        );
+        errors.push(err);
+    }
+    assert!(errors[0] <= 5e-4, "N = 20: {:e}", errors[0]);
+    assert!(errors[2] <= 3e-5, "N = 80: {:e}", errors[2]);
+    for w in errors.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!((3.5..4.5).contains(&ratio), "second order: ratio {ratio}");
+    }
+}
+
+/// Spec 7 C5: the swimming frame is the lab plus U exactly; in the body frame (with recoil)
+/// the fluid's normal velocity relative to the body still vanishes at the collocation points.
+#[test]
+fn frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = record("saithe-2d", dir.path(), &["time.periods=2"]);
+    let rec = Recording::open(&path).unwrap();
+    let snap = Snapshot::from_recording(&rec, StepSelector::Step(390)).unwrap();
+    let r = snap.recoil.clone().unwrap();
+    assert!(r.active && r.theta.abs() > 1e-4, "recoil is on: {r:?}");
+    let u = snap.case.speed();
+    // Swimming frame.
+    let lab_points: Vec<Vec2> = (0..50)
+        .map(|i| Vec2::new(-1.5 + 0.05 * i as f64, 0.1 + 0.002 * i as f64))
+        .collect();
+    let swim_points: Vec<Vec2> = lab_points
+        .iter()
+        .map(|p| p + Vec2::new(u * snap.t, 0.0))
+        .collect();
+    for s in [Sampling::Solver, Sampling::Window { wx: 0.04, wz: 0.03 }] {
+        let lab = snap.velocity(&lab_points, FrameKind::Lab, s);
+        let swim = snap.velocity(&swim_points, FrameKind::Swimming, s);
+        let worst = lab
+            .iter()
+            .zip(&swim)
+            .map(|(a, b)| (b - a - Vec2::new(u, 0.0)).norm())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-13, "{s:?}: {worst:e}");
+    }
+    // Body frame: positions and normals rotate with the frame, the body's own velocity is
+    // taken relative to the frame.
+    let (s, c) = r.theta.sin_cos();
+    let origin = Vec2::new(-u * snap.t + r.r_x, r.r_z);
+    let to_body = |v: Vec2| Vec2::new(c * v.x + s * v.y, -s * v.x + c * v.y);
+    let b = &snap.body;
+    let mut worst = 0.0_f64;
+    let colloc: Vec<Vec2> =
+        b.xc.iter()
+            .zip(&b.zc)
+            .map(|(&x, &z)| to_body(Vec2::new(x, z) - origin))
+            .collect();
+    let q = snap.velocity(&colloc, FrameKind::Body, Sampling::Solver);
+    for (i, q) in q.iter().enumerate() {
+        let frame_velocity = Vec2::new(-u + r.r_x_dot, r.r_z_dot)
+            + r.theta_dot * {
+                let arm = Vec2::new(b.xc[i], b.zc[i]) - origin;
+                Vec2::new(-arm.y, arm.x)
+            };
+        let body_velocity = to_body(Vec2::new(b.u[i], b.w[i]) - frame_velocity);
+        let normal = to_body(Vec2::new(b.nx[i], b.nz[i]));
+        worst = worst.max((q - body_velocity).dot(&normal).abs());
+    }
+    eprintln!("body frame: max relative normal velocity {worst:.2e}");
+    assert!(worst <= 1e-10, "{worst:e}");
+}
+
+/// Spec 7 C1: a single Rankine vortex: the windowless field equals the closed form, and a
+/// clockwise vortex drives +X flow above it.
+#[test]
+fn single_rankine_vortex() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = record("wagner", dir.path(), &["time.steps=1"]);
+    let mut snap =
+        Snapshot::from_recording(&Recording::open(&path).unwrap(), StepSelector::Step(1)).unwrap();
+    snap.loads.gamma.iter_mut().for_each(|g| *g = 0.0);
+    snap.wake.gamma = vec![1.0];
+    snap.wake_at = vec![Vec2::new(0.3, -0.2)];
+    snap.kernel = undulate::flow::kernel::Kernel {
+        model: undulate::flow::kernel::CoreModel::Rankine,
+        radius: 0.05,
+    };
+    let axis: Vec<f64> = (0..101).map(|i| -1.0 + 0.02 * i as f64).collect();
+    let points = undulate::field::grid_points(&axis, &axis);
+    let q = snap.velocity(&points, FrameKind::Lab, Sampling::Solver);
+    let closed: Vec<Vec2> = points
+        .iter()
+        .map(|p| {
+            let d = p - Vec2::new(0.3, -0.2);
+            let r2 = d.norm_squared().max(0.05 * 0.05);
+            Vec2::new(d.y, -d.x) / (2.0 * PI * r2)
+        })
+        .collect();
+    let max = closed.iter().map(|q| q.norm()).fold(0.0, f64::max);
+    let worst = q
+        .iter()
+        .zip(&closed)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-15 * max, "{worst:e} of {max:e}");
+    let above = snap.velocity(&[Vec2::new(0.3, 0.0)], FrameKind::Lab, Sampling::Solver)[0];
+    assert!(above.x > 0.0, "{above:?}");
+}
