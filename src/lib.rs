@@ -16,6 +16,7 @@ pub mod case;
 pub mod field;
 pub mod flow;
 pub mod kinematics;
+pub mod piv;
 pub mod recoil;
 pub mod record;
 pub mod serde_points;

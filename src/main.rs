@@ -9,6 +9,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 use undulate::case::{BUILTIN, Case, CaseError};
+use undulate::field::output::Field;
+use undulate::field::{FrameKind, GridSpec, Sampling, Snapshot, StepSelector};
 use undulate::record::mcap_sink::McapSink;
 use undulate::record::reader::{Recording, export_csv};
 use undulate::record::{Sink, topics};
@@ -98,6 +100,32 @@ enum Command {
         #[arg(long, default_value = "schemas")]
         out: PathBuf,
     },
+    /// Sample the simulated flow field of a recording on a grid, as CSV or an MCAP /field.
+    Field {
+        recording: PathBuf,
+        #[command(flatten)]
+        when: WhenArgs,
+        /// Grid in the chosen frame: x0:x1:dx,z0:z1:dz (body lengths).
+        #[arg(long, allow_hyphen_values = true)]
+        grid: GridSpec,
+        /// Frame of positions and velocities.
+        #[arg(long, value_enum, default_value = "lab")]
+        frame: FrameKind,
+        /// Average over a PIV interrogation window of full width W (or WX,WZ) [default: twice
+        /// the grid spacing, 50 % overlap].
+        #[arg(long, value_name = "W[,WZ]", conflicts_with = "eval_core")]
+        window: Option<String>,
+        /// Sample at the nodes instead: `solver` (the solver's kernel) or `lamb-oseen:R` (a
+        /// display core of radius R).
+        #[arg(long, value_name = "CORE")]
+        eval_core: Option<Sampling>,
+        /// Nodes closer than this to the body are invalid (body lengths).
+        #[arg(long, default_value_t = 0.02)]
+        body_margin: f64,
+        /// Output: .csv or .mcap [default: CSV on standard output].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Run the validation anchors and print reference, computed and error.
     Validate,
     /// Time a case: per-step cost with and without recoil, and of the MCAP and Rerun sinks.
@@ -106,6 +134,38 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+}
+
+/// Which recorded step: at most one of --step, --time, --phase [default: the last step with
+/// /body, /loads and /wake].
+#[derive(clap::Args)]
+struct WhenArgs {
+    /// Step number (1 for the first).
+    #[arg(long, conflicts_with_all = ["time", "phase"])]
+    step: Option<u64>,
+    /// The step nearest to this time (l/U units).
+    #[arg(long, conflicts_with = "phase")]
+    time: Option<f64>,
+    /// Tail-beat phase in degrees [0, 360), 0 at the tail's up-crossing of its mean.
+    #[arg(long, value_name = "DEG")]
+    phase: Option<f64>,
+    /// Complete tail-beat cycle for --phase (0 the first) [default: the last].
+    #[arg(long, requires = "phase")]
+    cycle: Option<usize>,
+}
+
+impl WhenArgs {
+    fn selector(&self) -> StepSelector {
+        match (self.step, self.time, self.phase) {
+            (Some(n), ..) => StepSelector::Step(n),
+            (_, Some(t), _) => StepSelector::Time(t),
+            (.., Some(p)) => StepSelector::Phase {
+                phase: p.to_radians(),
+                cycle: self.cycle,
+            },
+            _ => StepSelector::Last,
+        }
+    }
 }
 
 /// Where to send a Rerun stream (any combination).
@@ -285,6 +345,65 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
         Command::Schemas { out } => {
             for path in topics::write_all(&out)? {
                 say!("wrote {path}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Field {
+            recording,
+            when,
+            grid,
+            frame,
+            window,
+            eval_core,
+            body_margin,
+            out,
+        } => {
+            if let Some(out) = &out {
+                not_an_input("--out", out, std::slice::from_ref(&recording))?;
+            }
+            let rec = open_recording(&recording)?;
+            let snap = Snapshot::from_recording(&rec, when.selector())
+                .and_then(|s| s.check_frame(frame).map(|()| s))
+                .map_err(|e| UsageError(format!("{}: {e:#}", recording.display())))?;
+            let sampling = match (window, eval_core) {
+                (Some(w), _) => format!("window:{w}")
+                    .parse()
+                    .map_err(|e| UsageError(format!("--window: {e}")))?,
+                (None, Some(core)) => core,
+                (None, None) => Sampling::Window {
+                    wx: 2.0 * (grid.x[1] - grid.x[0]),
+                    wz: 2.0 * (grid.z[1] - grid.z[0]),
+                },
+            };
+            let field = Field::sample(&snap, &grid.x, &grid.z, frame, sampling, body_margin);
+            match out {
+                Some(path) if path.extension().is_some_and(|e| e == "mcap") => {
+                    field.write_mcap(&path, &recording.display().to_string())?;
+                    say!(
+                        "wrote {} (step {}, t = {})",
+                        path.display(),
+                        field.step,
+                        field.t
+                    );
+                }
+                Some(path) => {
+                    let mut w = std::io::BufWriter::new(
+                        std::fs::File::create(&path)
+                            .with_context(|| format!("creating {}", path.display()))?,
+                    );
+                    field.write_csv(&mut w)?;
+                    std::io::Write::flush(&mut w)?;
+                    say!(
+                        "wrote {} (step {}, t = {})",
+                        path.display(),
+                        field.step,
+                        field.t
+                    );
+                }
+                None => match field.write_csv(&mut std::io::stdout().lock()) {
+                    Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+                    r => r?,
+                },
             }
             Ok(ExitCode::SUCCESS)
         }

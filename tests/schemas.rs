@@ -3,8 +3,8 @@
 #[test]
 fn schema_files_are_up_to_date() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("schemas");
-    for (topic, text) in undulate::record::topics::all() {
-        let path = dir.join(topic.file);
+    for (file, text) in undulate::record::topics::files() {
+        let path = dir.join(file);
         let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
         assert!(
             on_disk == text,

@@ -3,7 +3,7 @@
 //! PIV interrogation window.
 
 pub mod box_average;
-pub mod phase;
+pub mod output;
 pub mod snapshot;
 
 pub use snapshot::{Snapshot, StepSelector};
@@ -253,4 +253,81 @@ pub fn grid_points(x: &[f64], z: &[f64]) -> Vec<Vec2> {
     z.iter()
         .flat_map(|&b| x.iter().map(move |&a| Vec2::new(a, b)))
         .collect()
+}
+
+/// A rectilinear grid given as `x0:x1:dx,z0:z1:dz` (both ends included when they fall on a
+/// node).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridSpec {
+    pub x: Vec<f64>,
+    pub z: Vec<f64>,
+}
+
+impl std::str::FromStr for GridSpec {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let axis = |part: &str, name: &str| -> Result<Vec<f64>, String> {
+            let v: Vec<f64> = part
+                .split(':')
+                .map(|t| {
+                    t.trim()
+                        .parse::<f64>()
+                        .map_err(|_| format!("'{t}' is not a number"))
+                })
+                .collect::<Result<_, _>>()?;
+            let [a, b, d] = v[..] else {
+                return Err(format!("{name} axis '{part}' is not start:end:step"));
+            };
+            if !(a.is_finite() && b.is_finite() && d.is_finite() && d > 0.0 && b > a) {
+                return Err(format!(
+                    "{name} axis '{part}': need start < end and step > 0"
+                ));
+            }
+            let n = ((b - a) / d + 1e-9).floor() as usize + 1;
+            if !(2..=4096).contains(&n) {
+                return Err(format!(
+                    "{name} axis '{part}' has {n} nodes (allowed 2..=4096)"
+                ));
+            }
+            Ok((0..n).map(|i| a + i as f64 * d).collect())
+        };
+        let (x, z) = s
+            .split_once(',')
+            .ok_or_else(|| format!("'{s}' is not x0:x1:dx,z0:z1:dz"))?;
+        Ok(GridSpec {
+            x: axis(x, "X")?,
+            z: axis(z, "Z")?,
+        })
+    }
+}
+
+impl std::str::FromStr for Sampling {
+    type Err = String;
+    /// `solver`, `lamb-oseen:R`, or `window:W` / `window:WX,WZ` (full widths).
+    fn from_str(s: &str) -> Result<Self, String> {
+        let num = |t: &str| -> Result<f64, String> {
+            t.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v > 0.0)
+                .ok_or_else(|| format!("'{t}' is not a positive number"))
+        };
+        match s.split_once(':') {
+            None if s == "solver" => Ok(Sampling::Solver),
+            Some(("lamb-oseen", r)) => Ok(Sampling::LambOseen { radius: num(r)? }),
+            Some(("window", w)) => match w.split_once(',') {
+                Some((a, b)) => Ok(Sampling::Window {
+                    wx: num(a)?,
+                    wz: num(b)?,
+                }),
+                None => Ok(Sampling::Window {
+                    wx: num(w)?,
+                    wz: num(w)?,
+                }),
+            },
+            _ => Err(format!(
+                "'{s}' is not solver, lamb-oseen:R or window:W[,WZ]"
+            )),
+        }
+    }
 }

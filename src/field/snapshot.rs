@@ -12,6 +12,8 @@ use anyhow::{Context, bail};
 /// Which recorded step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum StepSelector {
+    /// The last step that has the field.
+    Last,
     /// Step number (1 for the first solved step).
     Step(u64),
     /// The step nearest to time t.
@@ -274,6 +276,7 @@ impl Snapshot {
                     )
                 }
             }
+            StepSelector::Last => Ok(last.step),
             StepSelector::Time(t) => Ok(nearest(t)),
             StepSelector::Phase { phase, cycle } => {
                 let (times, z): (Vec<f64>, Vec<f64>) = index
@@ -281,7 +284,8 @@ impl Snapshot {
                     .filter(|s| s.body)
                     .map(|s| (s.t, s.tail_z))
                     .unzip();
-                let t = super::phase::time_at_phase(&times, &z, phase, cycle)?;
+                let t = crate::piv::phase::time_at_phase(&times, &z, phase, cycle)
+                    .map_err(anyhow::Error::msg)?;
                 Ok(nearest(t))
             }
         }

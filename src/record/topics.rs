@@ -105,17 +105,18 @@ impl TopicId {
     /// The JSON Schema of its messages.
     pub fn schema(self) -> String {
         match self {
-            TopicId::Body => pretty::<Body>(),
-            TopicId::Wake => pretty::<Wake>(),
-            TopicId::Loads => pretty::<Loads>(),
-            TopicId::Recoil => pretty::<Recoil>(),
-            TopicId::Drag => pretty::<Drag>(),
-            TopicId::Beam => pretty::<Beam>(),
+            TopicId::Body => schema_text::<Body>(),
+            TopicId::Wake => schema_text::<Wake>(),
+            TopicId::Loads => schema_text::<Loads>(),
+            TopicId::Recoil => schema_text::<Recoil>(),
+            TopicId::Drag => schema_text::<Drag>(),
+            TopicId::Beam => schema_text::<Beam>(),
         }
     }
 }
 
-fn pretty<T: JsonSchema>() -> String {
+/// The pretty JSON Schema of a message type, as `schemas/` holds it.
+pub fn schema_text<T: JsonSchema>() -> String {
     serde_json::to_string_pretty(&schema_for!(T)).expect("schemas serialise") + "\n"
 }
 
@@ -231,13 +232,28 @@ pub fn all() -> Vec<(Topic, String)> {
     TOPICS.iter().map(|t| (*t, t.id.schema())).collect()
 }
 
+/// The schemas of the analysis outputs (`undulate field`, `undulate piv compare`): file name
+/// under `schemas/` and text.
+pub fn analysis() -> Vec<(&'static str, String)> {
+    vec![("field.json", schema_text::<crate::field::output::Field>())]
+}
+
+/// Every schema file: the recording's topics, then the analysis outputs.
+pub fn files() -> Vec<(&'static str, String)> {
+    all()
+        .into_iter()
+        .map(|(t, text)| (t.file, text))
+        .chain(analysis())
+        .collect()
+}
+
 /// Writes every schema into `dir` (the `undulate schemas` command).
 pub fn write_all(dir: &Path) -> std::io::Result<Vec<String>> {
     std::fs::create_dir_all(dir)?;
-    all()
+    files()
         .into_iter()
-        .map(|(topic, text)| {
-            let path = dir.join(topic.file);
+        .map(|(file, text)| {
+            let path = dir.join(file);
             std::fs::write(&path, text)?;
             Ok(path.display().to_string())
         })
