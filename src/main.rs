@@ -11,6 +11,7 @@ use std::time::Instant;
 use undulate::case::{BUILTIN, Case, CaseError};
 use undulate::field::output::Field;
 use undulate::field::{FrameKind, GridSpec, Sampling, Snapshot, StepSelector};
+use undulate::piv::cli::{InputError, PivCommand};
 use undulate::record::mcap_sink::McapSink;
 use undulate::record::reader::{Recording, export_csv};
 use undulate::record::{Sink, topics};
@@ -126,6 +127,9 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// PIV files: inspect, convert, and compare with a recording's flow field.
+    #[command(subcommand)]
+    Piv(PivCommand),
     /// Run the validation anchors and print reference, computed and error.
     Validate,
     /// Time a case: per-step cost with and without recoil, and of the MCAP and Rerun sinks.
@@ -240,7 +244,8 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            if e.downcast_ref::<UsageError>().is_some() {
+            if e.downcast_ref::<UsageError>().is_some() || e.downcast_ref::<InputError>().is_some()
+            {
                 ExitCode::from(2)
             } else {
                 ExitCode::FAILURE
@@ -405,6 +410,11 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                     r => r?,
                 },
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Piv(cmd) => {
+            let text = undulate::piv::cli::run(cmd)?;
+            print_out(&text)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Validate => validate(),

@@ -13,7 +13,18 @@ use crate::flow::kernel::Kernel;
 use serde::Serialize;
 
 /// The frame the field is given in (spec 3.3).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum FrameKind {
     /// As recorded: fluid at rest at infinity, the body swims in -X.
@@ -101,7 +112,7 @@ impl Snapshot {
     }
 
     /// Every vortex, bound then free, in the coordinates of `frame`.
-    fn vortices(&self, frame: FrameKind) -> (Vec<Vec2>, Vec<f64>) {
+    pub fn vortices(&self, frame: FrameKind) -> (Vec<Vec2>, Vec<f64>) {
         let map = self.frame_map(frame);
         let at = self
             .bound_at

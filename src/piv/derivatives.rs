@@ -159,15 +159,47 @@ impl NodeRect {
 
 /// Γ = ∮ q·dl around a node rectangle, trapezoid rule along each edge, ccw positive; None if a boundary node is invalid (spec 4.3).
 pub fn contour_circulation(f: &VectorField, rect: NodeRect) -> Option<f64> {
+    contour_circulation_with_gaps(f, rect, 0.0)
+}
+
+/// The same with up to `max_missing` (a fraction) of the boundary vectors invalid, each
+/// replaced by linear interpolation along the contour between its valid neighbours (PIV
+/// dropouts); None beyond that.
+pub fn contour_circulation_with_gaps(
+    f: &VectorField,
+    rect: NodeRect,
+    max_missing: f64,
+) -> Option<f64> {
     let path = rect.boundary(&f.grid);
-    if !path.iter().all(|&k| f.valid[k]) {
+    let ring = &path[..path.len() - 1];
+    let n = ring.len();
+    let missing = ring.iter().filter(|&&k| !f.valid[k]).count();
+    if missing as f64 > max_missing * n as f64 || missing == n {
         return None;
     }
+    // Velocity at each boundary node, gaps filled between the nearest valid nodes either way.
+    let q: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            if f.valid[ring[i]] {
+                return f.q(ring[i]);
+            }
+            let back = (1..n)
+                .find(|d| f.valid[ring[(i + n - d) % n]])
+                .expect("one is valid");
+            let ahead = (1..n)
+                .find(|d| f.valid[ring[(i + d) % n]])
+                .expect("one is valid");
+            let (a, b) = (f.q(ring[(i + n - back) % n]), f.q(ring[(i + ahead) % n]));
+            let w = back as f64 / (back + ahead) as f64;
+            [a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1])]
+        })
+        .collect();
     Some(
-        path.windows(2)
-            .map(|w| {
-                let ((xa, ya), (xb, yb)) = (f.grid.position(w[0]), f.grid.position(w[1]));
-                0.5 * ((f.u[w[0]] + f.u[w[1]]) * (xb - xa) + (f.v[w[0]] + f.v[w[1]]) * (yb - ya))
+        (0..n)
+            .map(|i| {
+                let j = (i + 1) % n;
+                let ((xa, ya), (xb, yb)) = (f.grid.position(ring[i]), f.grid.position(ring[j]));
+                0.5 * ((q[i][0] + q[j][0]) * (xb - xa) + (q[i][1] + q[j][1]) * (yb - ya))
             })
             .sum(),
     )

@@ -2,10 +2,11 @@
 
 use crate::piv::derivatives::vorticity;
 use crate::piv::grid::{GridMismatch, VectorField};
+use schemars::JsonSchema;
 use serde::Serialize;
 
 /// Global comparison of a reference (e, PIV) and a candidate (s, simulation) field; undefined metrics are 0 and absent from `defined` (spec 4.1).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct Metrics {
     /// Nodes compared (valid in both, selected).
     pub n: usize,

@@ -2,15 +2,19 @@
 //! canonical measured field, its derivatives, vortex identification, phase averaging, the
 //! comparison metrics and the figures.
 
+pub mod cli;
+pub mod compare;
 pub mod derivatives;
 pub mod error;
 pub mod field;
 pub mod grid;
 pub mod inspect;
+pub mod map;
 pub mod metrics;
 pub mod phase;
 pub mod plot;
 pub mod read;
+pub mod report;
 pub mod si;
 pub mod vortices;
 pub mod write;

@@ -2,6 +2,7 @@
 
 use crate::piv::derivatives::vorticity;
 use crate::piv::grid::{Grid, ScalarField, VectorField};
+use schemars::JsonSchema;
 use serde::Serialize;
 use std::f64::consts::FRAC_2_PI;
 
@@ -308,7 +309,7 @@ fn summarise(points: &[Centre], members: Vec<usize>) -> Cluster {
 }
 
 /// One matched pair: indices, distance Δr and Γ_s/Γ_e (spec 4.3).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct Match {
     pub measured: usize,
     pub simulated: usize,
@@ -317,7 +318,7 @@ pub struct Match {
 }
 
 /// Result of greedy matching with unmatched counts (spec 4.3).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct Matching {
     pub pairs: Vec<Match>,
     pub unmatched_measured: usize,

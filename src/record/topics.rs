@@ -235,7 +235,9 @@ pub fn all() -> Vec<(Topic, String)> {
 /// The schemas of the analysis outputs (`undulate field`, `undulate piv compare`): file name
 /// under `schemas/` and text.
 pub fn analysis() -> Vec<(&'static str, String)> {
-    vec![("field.json", schema_text::<crate::field::output::Field>())]
+    let mut out = vec![("field.json", schema_text::<crate::field::output::Field>())];
+    out.extend(crate::piv::report::schemas());
+    out
 }
 
 /// Every schema file: the recording's topics, then the analysis outputs.

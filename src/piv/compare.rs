@@ -1,0 +1,449 @@
+//! `undulate piv compare`: the simulated field sampled as the PIV measured it, and the two
+//! compared (spec piv.md 3.4-3.6, 4): same grid, same windows, same vorticity stencil, body
+//! masked, velocities as the lab (or swimming frame) sees them.
+
+use super::derivatives::{NodeRect, contour_circulation_with_gaps, vorticity};
+use super::grid::{Grid, ScalarField, VectorField};
+use super::map::{Mapping, Origin};
+use super::metrics::{self, Metrics};
+use super::phase::phase_average;
+use super::vortices::{self, Centre, Matching, Neighbourhood, VortexRecord};
+use super::{LengthUnit, PivField, VelocityUnit};
+use crate::Vec2;
+use crate::field::box_average::window_velocities_on_grid;
+use crate::field::{FrameKind, Snapshot};
+use anyhow::bail;
+use schemars::JsonSchema;
+use serde::Serialize;
+
+/// How the comparison is made, apart from the mapping.
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct Settings {
+    /// Lab or swimming frame (the body frame is for tracked PIV only and not offered here).
+    pub frame: FrameKind,
+    /// Interrogation window, PIV length units (m) [default: twice the grid spacing].
+    pub window: Option<f64>,
+    /// Region of interest in simulation coordinates (X0, X1, Z0, Z1), l units.
+    pub roi: Option<[f64; 4]>,
+    /// Nodes closer than this to the body are not compared (l units).
+    pub body_margin: f64,
+    /// Gamma1/Gamma2 neighbourhood radius in nodes (disc).
+    pub gamma_radius: usize,
+    pub gamma1_min: f64,
+    /// Vortices of the same sign closer than this are matched (l units).
+    pub match_d: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            frame: FrameKind::Lab,
+            window: None,
+            roi: None,
+            body_margin: 0.02,
+            gamma_radius: 2,
+            gamma1_min: vortices::GAMMA1_MIN,
+            match_d: 0.1,
+        }
+    }
+}
+
+/// A vortex of either field, in the comparison frame and in the simulation.
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct Vortex {
+    /// Comparison-frame position (PIV axes, l units from the reference point).
+    pub xi: f64,
+    pub eta: f64,
+    /// Simulation coordinates.
+    pub x: f64,
+    pub z: f64,
+    /// Circulation in undulate's sign (clockwise positive), units of U l: the contour
+    /// circulation around the square of half-width gamma_radius + 1 cells about the Gamma1
+    /// peak (dropouts on the contour interpolated along it; the Gamma2 region's circulation
+    /// where the square leaves the grid).
+    pub gamma: f64,
+    /// Sum of omega dA over the Gamma2 > 2/pi region (Graftieaux et al.), same sign: smaller,
+    /// the region being the rotation-dominated core only.
+    pub gamma_core: f64,
+    /// Core radius sqrt(area / pi), l units.
+    pub core_radius: f64,
+    /// Peak counter-clockwise vorticity in the comparison frame.
+    pub peak_omega: f64,
+    pub gamma1_peak: f64,
+}
+
+/// Everything a comparison found.
+#[derive(Clone, Debug, Serialize)]
+pub struct Comparison {
+    pub step: u64,
+    /// The simulation's body length l.
+    pub l: f64,
+    /// Simulated time of the step.
+    pub t: f64,
+    /// Requested simulated time minus the step's (0 when a step was named).
+    pub dt_match: f64,
+    pub mapping: Mapping,
+    pub settings: Settings,
+    /// Window used, comparison-frame units (l).
+    pub window: f64,
+    /// Reference point X_ref (simulation coordinates).
+    pub x_ref: Vec2Json,
+    /// Files averaged into the measured field.
+    pub files: Vec<String>,
+    /// The measured field in the comparison frame (units U, l).
+    pub measured: VectorField,
+    pub simulated: VectorField,
+    /// Nodes compared: valid in the PIV, outside the body margin, inside the ROI.
+    pub mask: Vec<bool>,
+    pub omega_measured: ScalarField,
+    pub omega_simulated: ScalarField,
+    pub metrics: Metrics,
+    /// Vorticity: rms difference over rms measured, on nodes where both are valid.
+    pub omega_nrmse: f64,
+    pub vortices_measured: Vec<Vortex>,
+    pub vortices_simulated: Vec<Vortex>,
+    pub matching: Matching,
+    /// Same-sign spacing along the swimming axis and lateral row spacing of the simulated
+    /// vortices (l units; 0 when undefined).
+    pub spacing_a: f64,
+    pub spacing_b: f64,
+    /// Jet angle at the midpoint of the strongest counter-rotating simulated pair, degrees
+    /// from the swimming axis (0 when undefined).
+    pub jet_angle_deg: f64,
+    /// Names of the wake scalars above that are defined.
+    pub wake_defined: Vec<&'static str>,
+    /// Body polyline in the comparison frame.
+    pub body: Vec<(f64, f64)>,
+}
+
+/// A point as JSON {x, z}.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct Vec2Json {
+    pub x: f64,
+    pub z: f64,
+}
+
+/// The measured fields (already in SI units) averaged node by node over the valid frames:
+/// a single frame as it is, several frames with at least min(3, frames) valid samples.
+pub fn average(fields: &[PivField]) -> anyhow::Result<VectorField> {
+    let Some(first) = fields.first() else {
+        bail!("no PIV file given")
+    };
+    for f in fields {
+        if f.length != LengthUnit::Metre || f.velocity != VelocityUnit::MetrePerSecond {
+            bail!(
+                "{}: the field is in {:?} and {:?}; give --px-size (and --frame-dt) to convert to m and m/s",
+                f.source.path,
+                f.length,
+                f.velocity
+            );
+        }
+        if f.x != first.x || f.y != first.y {
+            bail!(
+                "{}: its grid differs from {}'s; phase averaging needs one grid",
+                f.source.path,
+                first.source.path
+            );
+        }
+    }
+    let vf: Vec<VectorField> = fields.iter().map(VectorField::from).collect();
+    if vf.len() == 1 {
+        return Ok(vf.into_iter().next().expect("one"));
+    }
+    let frames: Vec<(f64, &VectorField)> = vf.iter().map(|f| (0.0, f)).collect();
+    let bins = phase_average(&frames, 1, 3.min(vf.len()))?;
+    Ok(bins.into_iter().next().expect("one bin").mean)
+}
+
+/// Compares the simulated step `snap` with the measured field `piv` (SI units, PIV axes).
+pub fn compare(
+    snap: &Snapshot,
+    piv: &VectorField,
+    map: &Mapping,
+    settings: &Settings,
+    dt_match: f64,
+    files: Vec<String>,
+) -> anyhow::Result<Comparison> {
+    let frame = settings.frame;
+    if frame == FrameKind::Body {
+        bail!(
+            "--frame body: compare in the lab or swimming frame (the body frame needs tracked PIV)"
+        );
+    }
+    if piv.grid.nx() < 3 || piv.grid.ny() < 3 {
+        bail!(
+            "the PIV grid is {}x{}: at least 3x3 nodes are needed",
+            piv.grid.nx(),
+            piv.grid.ny()
+        );
+    }
+    let (l, speed) = (snap.case.body.l, snap.case.speed());
+    let x_ref = reference_point(snap, map.origin, frame);
+    // The grid and windows in the comparison frame.
+    let at = |v: Vec2| map.piv_to_frame(v, l);
+    let xi: Vec<f64> = piv
+        .grid
+        .x
+        .iter()
+        .map(|&x| at(Vec2::new(x, map.at[1])).x)
+        .collect();
+    let eta: Vec<f64> = piv
+        .grid
+        .y
+        .iter()
+        .map(|&y| at(Vec2::new(map.at[0], y)).y)
+        .collect();
+    let grid = Grid {
+        x: xi.clone(),
+        y: eta.clone(),
+    };
+    let spacing = |c: &[f64]| (c[c.len() - 1] - c[0]) / (c.len() - 1) as f64;
+    let window = settings
+        .window
+        .map_or(2.0 * spacing(&xi).max(spacing(&eta)), |w| {
+            w * l / map.length
+        });
+    if !(window.is_finite() && window > 0.0) {
+        bail!("--window: must be a positive length");
+    }
+    // The model's vortices, carried into the comparison frame.
+    let (at_sim, gamma) = snap.vortices(frame);
+    let sources: Vec<Vec2> = at_sim.iter().map(|&p| map.sim_to_frame(p, x_ref)).collect();
+    let strengths: Vec<f64> = gamma.iter().map(|g| map.handedness() * g).collect();
+    let mut q = window_velocities_on_grid(
+        &xi,
+        &eta,
+        Vec2::new(window, window) / 2.0,
+        &sources,
+        &strengths,
+    );
+    if frame == FrameKind::Swimming {
+        // The swimming frame moves at -U along X: the fluid gains +U along e_X.
+        let (e_x, _) = map.axes();
+        q.iter_mut().for_each(|q| *q += speed * e_x);
+    }
+    // Which nodes are compared.
+    let body: Vec<Vec2> = snap
+        .body_outline(frame)
+        .iter()
+        .map(|&p| map.sim_to_frame(p, x_ref))
+        .collect();
+    let points = crate::field::grid_points(&xi, &eta);
+    let outside = distances(&points, &body)
+        .into_iter()
+        .map(|d| d > settings.body_margin);
+    let in_roi = points.iter().map(|&p| {
+        let s = map.frame_to_sim(p, x_ref);
+        settings
+            .roi
+            .is_none_or(|[x0, x1, z0, z1]| (x0..=x1).contains(&s.x) && (z0..=z1).contains(&s.y))
+    });
+    let mask: Vec<bool> = outside.zip(in_roi).map(|(a, b)| a && b).collect();
+    let to_lab = frame == FrameKind::Lab;
+    let measured_q: Vec<Vec2> = (0..piv.u.len())
+        .map(|k| map.piv_velocity(Vec2::new(piv.u[k], piv.v[k]), speed, to_lab))
+        .collect();
+    let valid_e: Vec<bool> = piv.valid.iter().zip(&mask).map(|(a, b)| *a && *b).collect();
+    let measured = VectorField {
+        grid: grid.clone(),
+        u: measured_q
+            .iter()
+            .map(|q| if q.x.is_finite() { q.x } else { 0.0 })
+            .collect(),
+        v: measured_q
+            .iter()
+            .map(|q| if q.y.is_finite() { q.y } else { 0.0 })
+            .collect(),
+        valid: valid_e,
+    };
+    let simulated = VectorField {
+        grid,
+        u: q.iter().map(|q| q.x).collect(),
+        v: q.iter().map(|q| q.y).collect(),
+        valid: mask.clone(),
+    };
+    let metrics = metrics::compare(&measured, &simulated, None, Some(speed))?;
+    let (omega_measured, omega_simulated) = (vorticity(&measured), vorticity(&simulated));
+    let omega_nrmse = nrmse(&omega_measured, &omega_simulated);
+    let nb = Neighbourhood::Disc {
+        r: settings.gamma_radius,
+    };
+    let describe = |f: &VectorField, records: Vec<VortexRecord>| -> Vec<Vortex> {
+        records
+            .into_iter()
+            .map(|r| {
+                let (ix, iy) = f.grid.node(r.peak_node);
+                let contour = NodeRect::around(&f.grid, ix, iy, settings.gamma_radius + 1)
+                    .and_then(|rect| contour_circulation_with_gaps(f, rect, 0.25));
+                let s = map.frame_to_sim(Vec2::new(r.centre.x, r.centre.y), x_ref);
+                Vortex {
+                    xi: r.centre.x,
+                    eta: r.centre.y,
+                    x: s.x,
+                    z: s.y,
+                    // Counter-clockwise in the comparison frame's handedness -> clockwise in the simulation's.
+                    gamma: -map.handedness() * contour.unwrap_or(r.centre.gamma),
+                    gamma_core: -map.handedness() * r.centre.gamma,
+                    core_radius: r.core_radius,
+                    peak_omega: r.peak_omega,
+                    gamma1_peak: r.gamma1_peak,
+                }
+            })
+            .collect()
+    };
+    let vortices_measured = describe(
+        &measured,
+        vortices::identify(&measured, nb, settings.gamma1_min),
+    );
+    let vortices_simulated = describe(
+        &simulated,
+        vortices::identify(&simulated, nb, settings.gamma1_min),
+    );
+    let centres = |v: &[Vortex]| -> Vec<Centre> {
+        v.iter()
+            .map(|v| Centre {
+                x: v.x,
+                y: v.z,
+                gamma: v.gamma,
+            })
+            .collect()
+    };
+    let matching = vortices::match_vortices(
+        &centres(&vortices_measured),
+        &centres(&vortices_simulated),
+        settings.match_d,
+    );
+    let wake = wake_scalars(&vortices_simulated, snap, frame);
+    Ok(Comparison {
+        step: snap.step,
+        l,
+        t: snap.t,
+        dt_match,
+        mapping: *map,
+        settings: settings.clone(),
+        window,
+        x_ref: Vec2Json {
+            x: x_ref.x,
+            z: x_ref.y,
+        },
+        files,
+        measured,
+        simulated,
+        mask,
+        omega_measured,
+        omega_simulated,
+        metrics,
+        omega_nrmse,
+        vortices_measured,
+        vortices_simulated,
+        matching,
+        spacing_a: wake.a.unwrap_or(0.0),
+        spacing_b: wake.b.unwrap_or(0.0),
+        jet_angle_deg: wake.jet.unwrap_or(0.0),
+        wake_defined: wake.defined(),
+        body: body.iter().map(|p| (p.x, p.y)).collect(),
+    })
+}
+
+/// X_ref of the mapping at the step, in `frame` (spec 3.6).
+fn reference_point(snap: &Snapshot, origin: Origin, frame: FrameKind) -> Vec2 {
+    let body = snap.body_outline(frame);
+    match origin {
+        Origin::Nose => body[0],
+        Origin::Tail => body[body.len() - 1],
+        Origin::MeanNose => {
+            let r = snap.recoil.clone().unwrap_or_default();
+            let lab = Vec2::new(-snap.case.speed() * snap.t + r.r_x, 0.0);
+            match frame {
+                FrameKind::Lab => lab,
+                _ => lab + Vec2::new(snap.case.speed() * snap.t, 0.0),
+            }
+        }
+    }
+}
+
+/// Distance from each point to a polyline.
+fn distances(points: &[Vec2], line: &[Vec2]) -> Vec<f64> {
+    points
+        .iter()
+        .map(|&p| {
+            line.windows(2)
+                .map(|s| {
+                    let d = s[1] - s[0];
+                    let f = ((p - s[0]).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+                    (p - (s[0] + f * d)).norm()
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
+}
+
+/// rms(b - a) / rms(a) over nodes where both are valid (0 when undefined).
+fn nrmse(a: &ScalarField, b: &ScalarField) -> f64 {
+    let (mut d2, mut a2) = (0.0, 0.0);
+    for k in 0..a.values.len() {
+        if a.valid[k] && b.valid[k] {
+            d2 += (b.values[k] - a.values[k]).powi(2);
+            a2 += a.values[k].powi(2);
+        }
+    }
+    if a2 > 0.0 { (d2 / a2).sqrt() } else { 0.0 }
+}
+
+/// Wake spacings and jet angle of the simulated vortices (spec 4.4).
+struct Wake {
+    a: Option<f64>,
+    b: Option<f64>,
+    jet: Option<f64>,
+}
+
+impl Wake {
+    fn defined(&self) -> Vec<&'static str> {
+        [
+            ("spacing_a", self.a),
+            ("spacing_b", self.b),
+            ("jet_angle_deg", self.jet),
+        ]
+        .into_iter()
+        .filter_map(|(n, v)| v.map(|_| n))
+        .collect()
+    }
+}
+
+/// Spacings along the wake's axis (+X, downstream) and the jet angle at the midpoint of the
+/// strongest vortex and its nearest opposite-sign neighbour, measured from +X.
+fn wake_scalars(found: &[Vortex], snap: &Snapshot, frame: FrameKind) -> Wake {
+    let centres: Vec<Centre> = found
+        .iter()
+        .map(|v| Centre {
+            x: v.x,
+            y: v.z,
+            gamma: v.gamma,
+        })
+        .collect();
+    let axis = [1.0, 0.0];
+    let strongest = centres
+        .iter()
+        .max_by(|a, b| a.gamma.abs().total_cmp(&b.gamma.abs()));
+    let partner = strongest.and_then(|s| {
+        centres
+            .iter()
+            .filter(|c| c.gamma * s.gamma < 0.0)
+            .min_by(|a, b| ((a.x - s.x).hypot(a.y - s.y)).total_cmp(&(b.x - s.x).hypot(b.y - s.y)))
+    });
+    let jet = strongest.zip(partner).and_then(|(a, b)| {
+        vortices::jet_angle(a, b, axis, |x, z| {
+            let q = snap.velocity(
+                &[Vec2::new(x, z)],
+                frame,
+                crate::field::Sampling::LambOseen { radius: 0.02 },
+            )[0];
+            Some([q.x, q.y])
+        })
+    });
+    Wake {
+        a: vortices::longitudinal_spacing(&centres, axis),
+        b: vortices::lateral_spacing(&centres, axis),
+        jet: jet.map(f64::to_degrees),
+    }
+}

@@ -1,0 +1,262 @@
+//! End to end (spec piv.md 7 F, G): the model's own field, sampled as a PIV would, mapped into
+//! an experiment's units and orientation (fish facing +x, mirrored, flume), noised, with
+//! dropouts, written as a PIVlab ASCII export in image convention; `undulate piv compare`
+//! with the right flags must recover it.
+
+mod common;
+
+use common::undulate;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use undulate::Vec2;
+use undulate::field::{FrameKind, Sampling, Snapshot, StepSelector};
+use undulate::piv::write::Writer;
+use undulate::piv::{LengthUnit, PivField, SourceInfo, VelocityUnit};
+use undulate::record::reader::Recording;
+
+/// The experiment: body length 0.1 m, flume speed 0.2 m/s, nose at this PIV point.
+const L: f64 = 0.1;
+const U_P: f64 = 0.2;
+const AT: [f64; 2] = [0.25, 0.05];
+/// Grid spacing of the synthetic PIV in body lengths.
+const H: f64 = 0.025;
+
+/// A seeded Gaussian generator (xorshift64* and Box-Muller), so the noise is reproducible.
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn gauss(&mut self) -> f64 {
+        let (a, b) = (self.uniform().max(1e-300), self.uniform());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    }
+}
+
+/// The model at `step`, window-averaged on a simulation grid behind the nose, written by hand
+/// into PIV coordinates: the fish faces +x, so X runs along -x; mirrored, so Z runs along +y;
+/// lengths scale by L/l, velocities by U_p/U, and the flume adds its stream U_p along -x.
+fn synthetic_piv(snap: &Snapshot, noise: Option<(u64, f64)>, dropouts: bool) -> PivField {
+    let nose = Vec2::new(snap.body.x[0], snap.body.z[0]);
+    let (l, u) = (snap.case.body.l, snap.case.speed());
+    let xs: Vec<f64> = (0..96).map(|i| nose.x - 0.2 + H * i as f64).collect();
+    let zs: Vec<f64> = (0..49).map(|i| -0.6 + H * i as f64).collect();
+    let q = snap.velocity_on_grid(
+        &xs,
+        &zs,
+        FrameKind::Lab,
+        Sampling::Window {
+            wx: 2.0 * H,
+            wz: 2.0 * H,
+        },
+    );
+    let rms = (q.iter().map(|q| q.norm_squared()).sum::<f64>() / q.len() as f64).sqrt() * U_P / u;
+    let s = L / l;
+    // PIV axes: x = AT.x - s (X - X_nose) (descending in X), y = AT.y + s (Z - Z_nose).
+    let mut x: Vec<f64> = xs.iter().map(|&px| AT[0] - s * (px - nose.x)).collect();
+    x.reverse();
+    let y: Vec<f64> = zs.iter().map(|&pz| AT[1] + s * (pz - nose.y)).collect();
+    let (nx, ny) = (x.len(), y.len());
+    let mut rng = noise.map(|(seed, _)| Noise(seed));
+    let sigma = noise.map_or(0.0, |(_, f)| f * rms);
+    let mut f = PivField {
+        x,
+        y,
+        u: vec![0.0; nx * ny],
+        v: vec![0.0; nx * ny],
+        valid: vec![true; nx * ny],
+        flag: vec![1; nx * ny],
+        length: LengthUnit::Metre,
+        velocity: VelocityUnit::MetrePerSecond,
+        time_s: None,
+        pulse_dt_s: None,
+        extra: BTreeMap::new(),
+        source: SourceInfo::default(),
+    };
+    let mut drop = Noise(99);
+    for iz in 0..ny {
+        for ix in 0..nx {
+            let sim = q[iz * nx + (nx - 1 - ix)];
+            let k = iz * nx + ix;
+            let mut qu = -sim.x * U_P / u - U_P;
+            let mut qv = sim.y * U_P / u;
+            if let Some(r) = rng.as_mut() {
+                qu += sigma * r.gauss();
+                qv += sigma * r.gauss();
+            }
+            if dropouts && drop.uniform() < 0.05 {
+                (qu, qv) = (f64::NAN, f64::NAN);
+                f.valid[k] = false;
+                f.flag[k] = 0;
+            }
+            (f.u[k], f.v[k]) = (qu, qv);
+        }
+    }
+    f
+}
+
+fn write_pivlab(f: &PivField, path: &Path) {
+    std::fs::write(path, Writer::Pivlab.write(f, true)).unwrap();
+}
+
+/// Runs `piv compare` and returns metrics.json.
+fn compare(
+    rec: &Path,
+    files: &[PathBuf],
+    step: u64,
+    mirror: bool,
+    out: &Path,
+) -> serde_json::Value {
+    let step = step.to_string();
+    let at = format!("{},{}", AT[0], AT[1]);
+    let mut args = vec!["piv", "compare", rec.to_str().unwrap()];
+    let files: Vec<&str> = files.iter().map(|f| f.to_str().unwrap()).collect();
+    args.extend(&files);
+    args.extend([
+        "--length",
+        "0.1",
+        "--speed",
+        "0.2",
+        "--flow",
+        "flume",
+        "--direction",
+        "+x",
+        "--origin",
+        "nose",
+        "--at",
+        &at,
+        "--step",
+        &step,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    if mirror {
+        args.push("--mirror");
+    }
+    let run = undulate(&args);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    eprint!("{}", String::from_utf8_lossy(&run.stdout));
+    serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn synthetic_piv_is_recovered() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("ph.mcap");
+    let run = undulate(&[
+        "run",
+        "pitch-heave",
+        "--set",
+        "time.periods=2",
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let recording = Recording::open(&rec).unwrap();
+    // Two phases a quarter period apart (160 steps per period).
+    for step in [320, 280] {
+        let snap = Snapshot::from_recording(&recording, StepSelector::Step(step)).unwrap();
+        let file = dir.path().join(format!("piv-{step}.txt"));
+        write_pivlab(&synthetic_piv(&snap, Some((step, 0.02)), true), &file);
+        let m = compare(
+            &rec,
+            std::slice::from_ref(&file),
+            step,
+            true,
+            &dir.path().join(format!("out-{step}")),
+        );
+        let (ri, nrmse) = (
+            m["metrics"]["ri"].as_f64().unwrap(),
+            m["metrics"]["nrmse"].as_f64().unwrap(),
+        );
+        eprintln!(
+            "step {step}: RI = {ri}, NRMSE = {nrmse}, n = {}",
+            m["metrics"]["n"]
+        );
+        assert!(ri >= 0.99, "RI {ri}");
+        assert!(nrmse <= 0.05, "NRMSE {nrmse}");
+        // Every model vortex above 10 % of the strongest is found in the PIV within one
+        // spacing, with its circulation within 10 %.
+        let sim = m["vortices_simulated"].as_array().unwrap();
+        let max = sim
+            .iter()
+            .map(|v| v["gamma"].as_f64().unwrap().abs())
+            .fold(0.0, f64::max);
+        assert!(max > 0.0, "the model field has vortices");
+        let pairs = m["matching"]["pairs"].as_array().unwrap();
+        for (j, v) in sim.iter().enumerate() {
+            if v["gamma"].as_f64().unwrap().abs() < 0.1 * max {
+                continue;
+            }
+            let p = pairs
+                .iter()
+                .find(|p| p["simulated"] == j)
+                .unwrap_or_else(|| panic!("model vortex {j} unmatched: {v}"));
+            let (dr, ratio) = (
+                p["dr"].as_f64().unwrap(),
+                p["gamma_ratio"].as_f64().unwrap(),
+            );
+            assert!(dr <= H, "vortex {j}: dr = {dr}");
+            assert!(
+                (ratio - 1.0).abs() <= 0.1,
+                "vortex {j}: Gamma ratio {ratio}"
+            );
+        }
+        // The mirror matters: without it every vortex turns and the field does not match.
+        let unmirrored = compare(
+            &rec,
+            std::slice::from_ref(&file),
+            step,
+            false,
+            &dir.path().join(format!("bad-{step}")),
+        );
+        let ri_bad = unmirrored["metrics"]["ri"].as_f64().unwrap();
+        eprintln!("step {step}: without --mirror RI = {ri_bad}");
+        // Pinned (seeded noise): a mirrored field read unmirrored anti-correlates.
+        let pinned = if step == 320 { -0.8353 } else { -0.7509 };
+        assert!((ri_bad - pinned).abs() < 0.01, "RI without the mirror {ri_bad}, pinned {pinned}");
+        // The README's figure is this comparison (UNDULATE_FIGURE_DIR=docs keeps it).
+        if let (280, Some(keep)) = (step, std::env::var_os("UNDULATE_FIGURE_DIR")) {
+            let keep = PathBuf::from(keep);
+            for name in ["compare.png", "compare.svg"] {
+                std::fs::copy(dir.path().join("out-280").join(name), keep.join(format!("piv-{name}"))).unwrap();
+            }
+        }
+    }
+    // Eight independent noisy copies averaged: the noise falls by sqrt(8).
+    let snap = Snapshot::from_recording(&recording, StepSelector::Step(320)).unwrap();
+    let files: Vec<PathBuf> = (0..8)
+        .map(|i| {
+            let file = dir.path().join(format!("copy-{i}.txt"));
+            write_pivlab(&synthetic_piv(&snap, Some((1000 + i, 0.02)), false), &file);
+            file
+        })
+        .collect();
+    let one = compare(&rec, &files[..1], 320, true, &dir.path().join("one"))["metrics"]["nrmse"]
+        .as_f64()
+        .unwrap();
+    let eight = compare(&rec, &files, 320, true, &dir.path().join("eight"))["metrics"]["nrmse"]
+        .as_f64()
+        .unwrap();
+    eprintln!(
+        "NRMSE one copy {one}, eight copies {eight}, ratio {}",
+        one / eight
+    );
+    assert!(
+        (one / eight - 8f64.sqrt()).abs() <= 0.5,
+        "ratio {}",
+        one / eight
+    );
+}
