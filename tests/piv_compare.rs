@@ -226,12 +226,19 @@ fn synthetic_piv_is_recovered() {
         eprintln!("step {step}: without --mirror RI = {ri_bad}");
         // Pinned (seeded noise): a mirrored field read unmirrored anti-correlates.
         let pinned = if step == 320 { -0.8353 } else { -0.7509 };
-        assert!((ri_bad - pinned).abs() < 0.01, "RI without the mirror {ri_bad}, pinned {pinned}");
+        assert!(
+            (ri_bad - pinned).abs() < 0.01,
+            "RI without the mirror {ri_bad}, pinned {pinned}"
+        );
         // The README's figure is this comparison (UNDULATE_FIGURE_DIR=docs keeps it).
         if let (280, Some(keep)) = (step, std::env::var_os("UNDULATE_FIGURE_DIR")) {
             let keep = PathBuf::from(keep);
             for name in ["compare.png", "compare.svg"] {
-                std::fs::copy(dir.path().join("out-280").join(name), keep.join(format!("piv-{name}"))).unwrap();
+                std::fs::copy(
+                    dir.path().join("out-280").join(name),
+                    keep.join(format!("piv-{name}")),
+                )
+                .unwrap();
             }
         }
     }
@@ -259,4 +266,197 @@ fn synthetic_piv_is_recovered() {
         "ratio {}",
         one / eight
     );
+}
+
+/// Spec 7 G: every output of `piv compare` is written and readable by others: metrics.json
+/// valid against its schema, the CSVs, a non-empty SVG, a PNG of at least 800 x 600, an MCAP
+/// Python's `mcap` reads without a null, a .rrd with the piv/ entities; bad input exits 2
+/// with one line.
+#[test]
+fn outputs_and_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("ph.mcap");
+    let run = undulate(&[
+        "run",
+        "pitch-heave",
+        "--set",
+        "time.periods=1",
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let snap =
+        Snapshot::from_recording(&Recording::open(&rec).unwrap(), StepSelector::Step(160)).unwrap();
+    let file = dir.path().join("piv.txt");
+    write_pivlab(&synthetic_piv(&snap, Some((7, 0.02)), true), &file);
+    let out = dir.path().join("out");
+    let rrd = dir.path().join("c.rrd");
+    let at = format!("{},{}", AT[0], AT[1]);
+    let base = [
+        "piv",
+        "compare",
+        rec.to_str().unwrap(),
+        file.to_str().unwrap(),
+        "--length",
+        "0.1",
+        "--speed",
+        "0.2",
+        "--flow",
+        "flume",
+        "--direction",
+        "+x",
+        "--mirror",
+        "--at",
+        &at,
+        "--step",
+        "160",
+    ];
+    let mut args = base.to_vec();
+    args.extend([
+        "--out",
+        out.to_str().unwrap(),
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ]);
+    let run = undulate(&args);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for name in [
+        "metrics.json",
+        "metrics.csv",
+        "fields.csv",
+        "vortices.csv",
+        "compare.svg",
+        "compare.png",
+        "compare.mcap",
+    ] {
+        let len = std::fs::metadata(out.join(name))
+            .map(|m| m.len())
+            .unwrap_or(0);
+        assert!(len > 100, "{name}: {len} bytes");
+    }
+    let svg = std::fs::read_to_string(out.join("compare.svg")).unwrap();
+    let strokes = svg.matches("<polyline").count() + svg.matches("<line").count();
+    assert!(
+        svg.contains("PIV") && svg.contains("Model") && strokes > 100,
+        "{strokes} strokes"
+    );
+    let png = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(out.join("compare.png")).unwrap(),
+    ))
+    .read_info()
+    .unwrap();
+    let (w, h) = (png.info().width, png.info().height);
+    assert!(w >= 800 && h >= 600, "{w} x {h}");
+    let fields = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    assert_eq!(
+        fields.lines().next(),
+        Some("xi,eta,x,z,u_piv,w_piv,u_sim,w_sim,omega_piv,omega_sim,valid")
+    );
+    assert_eq!(fields.lines().count(), 1 + 96 * 49);
+    if common::required(common::python_has("jsonschema"), "Python jsonschema") {
+        let schema = concat!(env!("CARGO_MANIFEST_DIR"), "/schemas/piv_metrics.json");
+        let check = std::process::Command::new("python3")
+            .args([
+                "-c",
+                "import json, sys, jsonschema; jsonschema.validate(json.load(open(sys.argv[1])), json.load(open(sys.argv[2])))",
+                out.join("metrics.json").to_str().unwrap(),
+                schema,
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            check.status.success(),
+            "{}",
+            String::from_utf8_lossy(&check.stderr)
+        );
+    }
+    if common::required(common::python_has("mcap"), "Python's mcap package") {
+        let o = std::process::Command::new("python3")
+            .args([
+                "tests/python/read_mcap.py",
+                out.join("compare.mcap").to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        for topic in ["/field", "/piv", "/piv_compare"] {
+            assert_eq!(report["counts"][topic], 1, "{report}");
+            assert_eq!(
+                report["nulls"][topic].as_u64().unwrap_or(0),
+                0,
+                "{topic}: nulls"
+            );
+        }
+    }
+    if common::required(common::python_has("rerun"), "Python rerun-sdk==0.36.3") {
+        let o = std::process::Command::new("python3")
+            .args(["tests/python/read_rrd.py", rrd.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        for e in [
+            "/piv/measured",
+            "/piv/simulated",
+            "/piv/difference",
+            "/piv/vorticity/measured",
+            "/piv/vorticity/simulated",
+            "/piv/vortices/measured",
+            "/piv/vortices/simulated",
+            "/piv_metrics/ri",
+            "/piv_metrics/nrmse",
+        ] {
+            assert!(
+                report["entities"].get(e).is_some(),
+                "{e} missing: {}",
+                report["entities"]
+            );
+        }
+    }
+    // Bad input: one line naming the flag or file, exit 2.
+    let ragged = dir.path().join("ragged.txt");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let mut lines: Vec<&str> = text.split("\r\n").collect();
+    lines.remove(10);
+    std::fs::write(&ragged, lines.join("\r\n")).unwrap();
+    // The argument list with the value of `flag` (or the argument `flag` itself, for a
+    // file) replaced.
+    let swap = |flag: &str, value: &str| -> Vec<String> {
+        let mut a: Vec<String> = base.iter().map(|s| s.to_string()).collect();
+        let i = a.iter().position(|s| s == flag).unwrap();
+        a[if flag.starts_with("--") { i + 1 } else { i }] = value.to_string();
+        a.extend([
+            "--out".into(),
+            dir.path().join("bad").to_str().unwrap().into(),
+        ]);
+        a
+    };
+    let ragged_s = ragged.to_str().unwrap().to_string();
+    let file_s = file.to_str().unwrap().to_string();
+    for (args, says) in [
+        (swap("--speed", "-1"), "--speed"),
+        (swap("--direction", "sideways"), "--direction"),
+        (swap("--at", "0.1"), "--at"),
+        (swap("--step", "99999"), "--step 99999"),
+        (swap(&file_s, &ragged_s), "not a full rectilinear grid"),
+        (swap("--flow", "river"), "--flow"),
+    ] {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = undulate(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        if says != "--flow" {
+            assert_eq!(err.trim().lines().count(), 1, "{err}");
+        }
+    }
 }

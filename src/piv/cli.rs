@@ -130,10 +130,10 @@ pub struct CompareArgs {
     #[serde(skip)]
     pub read: ReadArgs,
     /// The experiment's body length (or chord), m.
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub length: Option<f64>,
     /// The experiment's swimming (or flume) speed, m/s.
-    #[arg(long, value_name = "M/S")]
+    #[arg(long, value_name = "M/S", allow_negative_numbers = true)]
     pub speed: Option<f64>,
     /// Flume (fish holding station in a stream) or still water (free swimming).
     #[arg(long, value_enum)]
@@ -151,10 +151,10 @@ pub struct CompareArgs {
     #[arg(long, allow_hyphen_values = true, value_name = "X,Y")]
     pub at: Option<String>,
     /// Simulated time to compare at (nearest recorded step).
-    #[arg(long, conflicts_with_all = ["phase", "step"])]
+    #[arg(long, conflicts_with_all = ["phase", "step"], allow_negative_numbers = true)]
     pub time: Option<f64>,
     /// Tail-beat phase to compare at, degrees [0, 360).
-    #[arg(long, conflicts_with = "step")]
+    #[arg(long, conflicts_with = "step", allow_negative_numbers = true)]
     pub phase: Option<f64>,
     /// Tail-beat cycle for --phase (0 the first complete one) [default: the last].
     #[arg(long)]
@@ -166,26 +166,34 @@ pub struct CompareArgs {
     #[arg(long, value_enum)]
     pub frame: Option<FrameKind>,
     /// Interrogation window of the PIV, m [default: twice the grid spacing].
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub window: Option<f64>,
     /// Region of interest in simulation coordinates: X0:X1,Z0:Z1 (body lengths).
     #[arg(long, allow_hyphen_values = true)]
     pub roi: Option<String>,
     /// Nodes closer than this to the body are not compared (body lengths) [default: 0.02].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub body_margin: Option<f64>,
     /// Gamma1/Gamma2 neighbourhood radius in nodes [default: 2].
     #[arg(long)]
     pub gamma_radius: Option<usize>,
     /// Smallest |Gamma1| peak that is a vortex [default: 0.6].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub gamma1_min: Option<f64>,
     /// Same-sign vortices closer than this are matched (body lengths) [default: 0.1].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub match_d: Option<f64>,
-    /// Output directory.
+    /// Output directory [default: <recording>-piv beside the recording].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also save the comparison as Rerun entities under piv/ in this .rrd file.
+    #[arg(long)]
+    #[serde(skip)]
+    pub rrd: Option<PathBuf>,
+    /// Also show the comparison in a Rerun viewer (spawned if none is running).
+    #[arg(long)]
+    #[serde(skip)]
+    pub rerun: bool,
 }
 
 /// Runs a `piv` command; returns what to print.
@@ -447,7 +455,13 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
             return Err(input(format!("--out {}: is an input", out.display())));
         }
     }
+    for f in args.files.iter().chain([&args.recording]) {
+        if args.rrd.as_ref().is_some_and(|r| same_path(f, r)) {
+            return Err(input(format!("--rrd {}: is an input", f.display())));
+        }
+    }
     let written = super::report::write_all(&c, &args.recording, &out)?;
+    log_rerun(&c, &args)?;
     let m = &c.metrics;
     Ok(format!(
         "step {} (t = {}), {} nodes compared: RI = {:.4}, NRMSE = {:.4}, MSI = {:.4}, WRI = {:.4}; vortices PIV {} / model {}, matched {}\nwrote {} files to {}\n",
@@ -464,4 +478,33 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
         written.len(),
         out.display()
     ))
+}
+
+/// The comparison to Rerun, if asked for.
+#[cfg(feature = "rerun")]
+fn log_rerun(c: &compare::Comparison, args: &CompareArgs) -> anyhow::Result<()> {
+    use crate::record::rerun_sink::Target;
+    let name = args
+        .recording
+        .file_stem()
+        .map_or("compare".into(), |s| s.to_string_lossy());
+    if let Some(path) = &args.rrd {
+        super::rerun_out::log(c, &Target::Save(path.clone()), &name)?;
+    }
+    if args.rerun {
+        if let Err(e) = super::rerun_out::log(c, &Target::Spawn, &name) {
+            eprintln!("warning: {e:#}; the comparison is written without the viewer");
+        }
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "rerun"))]
+fn log_rerun(_: &compare::Comparison, args: &CompareArgs) -> anyhow::Result<()> {
+    if args.rrd.is_some() || args.rerun {
+        return Err(input(
+            "this build has no Rerun support (built without the `rerun` feature)",
+        ));
+    }
+    Ok(())
 }

@@ -15,6 +15,8 @@ pub mod phase;
 pub mod plot;
 pub mod read;
 pub mod report;
+#[cfg(feature = "rerun")]
+pub mod rerun_out;
 pub mod si;
 pub mod vortices;
 pub mod write;

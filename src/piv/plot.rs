@@ -282,6 +282,13 @@ fn scalar_range(fig: &Figure, p: &Panel) -> (f64, f64) {
     }
 }
 
+/// The diverging map's colour of `t` in [0, 1] (0.5 white) as RGB bytes, for other outputs
+/// (the Rerun vorticity images) to colour as the figures do.
+pub fn diverging_rgb(t: f64) -> [u8; 3] {
+    let c = colormap(&RDBU, t);
+    [c.0, c.1, c.2]
+}
+
 /// Colour of `s` in the range `(lo, hi)` on `scale`.
 fn color_of(scale: ColorScale, (lo, hi): (f64, f64), s: f64) -> RGBColor {
     let t = (s - lo) / (hi - lo);

@@ -63,11 +63,12 @@ fn socket_of(url: &str) -> Option<String> {
 }
 
 impl RerunSink {
-    /// Opens the stream. Connecting checks first that something listens at the address, so an
-    /// unreachable viewer is an error here (the caller warns and runs on without it).
-    pub fn new(target: &Target, case_name: &str) -> anyhow::Result<Self> {
-        let builder = rerun::RecordingStreamBuilder::new("undulate").recording_name(case_name);
-        let rec = match target {
+    /// Opens a Rerun stream to `target`. Connecting checks first that something listens at the
+    /// address, so an unreachable viewer is an error here (the caller warns and runs on
+    /// without it).
+    pub fn stream(target: &Target, name: &str) -> anyhow::Result<rerun::RecordingStream> {
+        let builder = rerun::RecordingStreamBuilder::new("undulate").recording_name(name);
+        Ok(match target {
             Target::Spawn => builder
                 .spawn()
                 .context("spawning a Rerun viewer (pip install rerun-sdk==0.36.3)")?,
@@ -86,7 +87,12 @@ impl RerunSink {
             Target::Save(path) => builder
                 .save(path)
                 .with_context(|| format!("creating {}", path.display()))?,
-        };
+        })
+    }
+
+    /// The sink of a run, with the run's blueprint.
+    pub fn new(target: &Target, case_name: &str) -> anyhow::Result<Self> {
+        let rec = Self::stream(target, case_name)?;
         layout().send(
             &rec,
             BlueprintActivation {
