@@ -793,6 +793,67 @@ fn timed_run(case: &Case, mut sinks: Vec<Box<dyn Sink>>) -> anyhow::Result<Vec<(
 /// Times a case (repeats: the fastest of three runs of each kind, the machine being shared):
 /// per-step cost of recoil steps against the same steps without recoil, and the time the
 /// MCAP and Rerun sinks take in the solver's thread.
+/// The cost of a 100 x 80 PIV comparison against the last step of a recording (spec piv.md
+/// 7 G4): the "measurement" is the model's own field, so the whole pipeline runs.
+fn bench_piv(recording: &Path, dir: &Path) -> anyhow::Result<()> {
+    use undulate::piv::compare::{Settings, compare};
+    use undulate::piv::grid::{Grid, VectorField};
+    use undulate::piv::map::{Direction, Flow, Mapping, Origin};
+    let start = Instant::now();
+    let snap = Snapshot::from_recording(&Recording::open(recording)?, StepSelector::Last)?;
+    let read = start.elapsed().as_secs_f64();
+    let (nose_x, nose_z) = (snap.body.x[0], snap.body.z[0]);
+    let x: Vec<f64> = (0..100).map(|i| nose_x - 0.2 + 0.022 * i as f64).collect();
+    let y: Vec<f64> = (0..80).map(|i| nose_z - 0.6 + 0.015 * i as f64).collect();
+    let q = snap.velocity_on_grid(
+        &x,
+        &y,
+        FrameKind::Lab,
+        Sampling::Window {
+            wx: 0.044,
+            wz: 0.03,
+        },
+    );
+    let measured = VectorField {
+        grid: Grid { x, y },
+        u: q.iter().map(|q| q.x).collect(),
+        v: q.iter().map(|q| q.y).collect(),
+        valid: vec![true; q.len()],
+    };
+    let map = Mapping {
+        length: snap.case.body.l,
+        speed: snap.case.speed(),
+        direction: Direction { degrees: 180.0 },
+        mirror: false,
+        origin: Origin::Nose,
+        at: [nose_x, nose_z],
+        flow: Flow::Still,
+    };
+    let start = Instant::now();
+    let c = compare(
+        &snap,
+        &measured,
+        &map,
+        &Settings::default(),
+        0.0,
+        vec!["bench".into()],
+    )?;
+    let compared = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    undulate::piv::report::write_all(&c, recording, &dir.join("piv"))?;
+    let written = start.elapsed().as_secs_f64();
+    say!(
+        "PIV comparison 100x80 against step {} ({} vortices): {:.0} ms to read the step, {:.0} ms to sample and compare (RI {:.6}), {:.0} ms to write the outputs",
+        snap.step,
+        snap.bound_at.len() + snap.wake_at.len(),
+        1e3 * read,
+        1e3 * compared,
+        c.metrics.ri,
+        1e3 * written
+    );
+    Ok(())
+}
+
 fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
     const REPEATS: usize = 3;
     let case = Case::load(case_arg, set).map_err(UsageError::from)?;
@@ -870,6 +931,9 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
         "MCAP sink: {:.3} ms/step in the solver's thread",
         sink_ms(Box::new(mcap))?
     );
+    if case.flow.model == undulate::case::FlowKind::Panels {
+        bench_piv(&dir.join("bench.mcap"), &dir)?;
+    }
     #[cfg(feature = "rerun")]
     {
         use undulate::record::rerun_sink::{RerunSink, Target};

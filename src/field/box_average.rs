@@ -81,13 +81,17 @@ pub fn window_velocities_on_grid(
     gamma: &[f64],
 ) -> Vec<Vec2> {
     use rayon::prelude::*;
+    // Window edges, merged where two windows share one up to rounding (a PIV grid mapped
+    // into body lengths is uniform only to the last bits).
     let edges = |axis: &[f64], h: f64| -> (Vec<f64>, Vec<usize>, Vec<usize>) {
         let mut all: Vec<f64> = axis.iter().flat_map(|&a| [a - h, a + h]).collect();
         all.sort_by(f64::total_cmp);
-        all.dedup();
+        let tol = 1e-9 * h;
+        all.dedup_by(|b, a| (*b - *a).abs() <= tol);
         let find = |v: f64| {
-            all.binary_search_by(|e| e.total_cmp(&v))
-                .expect("edge is in the list")
+            let i = all.partition_point(|&e| e < v - tol);
+            debug_assert!((all[i] - v).abs() <= tol);
+            i
         };
         let lo = axis.iter().map(|&a| find(a - h)).collect();
         let hi = axis.iter().map(|&a| find(a + h)).collect();
@@ -255,7 +259,10 @@ mod tests {
                 .zip(&b)
                 .map(|(a, b)| (a - b).norm())
                 .fold(0.0, f64::max);
-            assert!(worst < 1e-14, "{worst:e}");
+            // Edges that coincide up to rounding are merged on the grid, and the four-corner
+            // sums cancel: agreement to 1e-13 of the largest velocity (measured 1.3e-14).
+            let max = a.iter().map(|a| a.norm()).fold(0.0, f64::max);
+            assert!(worst < 1e-13 * max, "{worst:e} of {max:e}");
         }
     }
 

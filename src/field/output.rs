@@ -133,20 +133,21 @@ impl Field {
     }
 }
 
-/// Second-order central-difference vorticity of a point-sampled grid field; edges invalid.
+/// Second-order central-difference vorticity of a point-sampled grid field, the stencil the
+/// PIV comparison applies to both fields (edges invalid).
 fn central_vorticity(x: &[f64], z: &[f64], q: &[crate::Vec2]) -> (Vec<f64>, Vec<bool>) {
-    let (nx, nz) = (x.len(), z.len());
-    let mut omega = vec![0.0; nx * nz];
-    let mut ok = vec![false; nx * nz];
-    for iz in 1..nz.saturating_sub(1) {
-        for ix in 1..nx.saturating_sub(1) {
-            let i = iz * nx + ix;
-            omega[i] = (q[i + 1].y - q[i - 1].y) / (x[ix + 1] - x[ix - 1])
-                - (q[i + nx].x - q[i - nx].x) / (z[iz + 1] - z[iz - 1]);
-            ok[i] = true;
-        }
-    }
-    (omega, ok)
+    use crate::piv::grid::{Grid, VectorField};
+    let f = VectorField {
+        grid: Grid {
+            x: x.to_vec(),
+            y: z.to_vec(),
+        },
+        u: q.iter().map(|q| q.x).collect(),
+        v: q.iter().map(|q| q.y).collect(),
+        valid: vec![true; q.len()],
+    };
+    let w = crate::piv::derivatives::vorticity(&f);
+    (w.values, w.valid)
 }
 
 /// A unit enum's serde name ("lab", ...).

@@ -491,10 +491,10 @@ fn log_rerun(c: &compare::Comparison, args: &CompareArgs) -> anyhow::Result<()> 
     if let Some(path) = &args.rrd {
         super::rerun_out::log(c, &Target::Save(path.clone()), &name)?;
     }
-    if args.rerun {
-        if let Err(e) = super::rerun_out::log(c, &Target::Spawn, &name) {
-            eprintln!("warning: {e:#}; the comparison is written without the viewer");
-        }
+    if args.rerun
+        && let Err(e) = super::rerun_out::log(c, &Target::Spawn, &name)
+    {
+        eprintln!("warning: {e:#}; the comparison is written without the viewer");
     }
     Ok(())
 }

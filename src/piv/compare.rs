@@ -84,8 +84,8 @@ pub struct Comparison {
     pub dt_match: f64,
     pub mapping: Mapping,
     pub settings: Settings,
-    /// Window used, comparison-frame units (l).
-    pub window: f64,
+    /// Window used (widths along xi and eta), comparison-frame units (l).
+    pub window: [f64; 2],
     /// Reference point X_ref (simulation coordinates).
     pub x_ref: Vec2Json,
     /// Files averaged into the measured field.
@@ -198,12 +198,12 @@ pub fn compare(
         y: eta.clone(),
     };
     let spacing = |c: &[f64]| (c[c.len() - 1] - c[0]) / (c.len() - 1) as f64;
-    let window = settings
-        .window
-        .map_or(2.0 * spacing(&xi).max(spacing(&eta)), |w| {
-            w * l / map.length
-        });
-    if !(window.is_finite() && window > 0.0) {
+    // With 50 % overlap (the default) each window spans two grid spacings in each direction.
+    let window = settings.window.map_or_else(
+        || [2.0 * spacing(&xi), 2.0 * spacing(&eta)],
+        |w| [w * l / map.length; 2],
+    );
+    if !window.iter().all(|w| w.is_finite() && *w > 0.0) {
         bail!("--window: must be a positive length");
     }
     // The model's vortices, carried into the comparison frame.
@@ -213,7 +213,7 @@ pub fn compare(
     let mut q = window_velocities_on_grid(
         &xi,
         &eta,
-        Vec2::new(window, window) / 2.0,
+        Vec2::new(window[0], window[1]) / 2.0,
         &sources,
         &strengths,
     );

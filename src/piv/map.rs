@@ -83,7 +83,14 @@ impl Mapping {
     /// The simulation's X and Z axes as PIV unit vectors: e_X = -e (it swims in -X), e_Z =
     /// m rot90(e_X) with m = -1 when mirrored.
     pub fn axes(&self) -> (Vec2, Vec2) {
-        let (s, c) = self.direction.degrees.to_radians().sin_cos();
+        // Exact for the four axis directions (sin 180 deg is not 0 in floating point).
+        let (s, c) = match self.direction.degrees.rem_euclid(360.0) {
+            0.0 => (0.0, 1.0),
+            90.0 => (1.0, 0.0),
+            180.0 => (0.0, -1.0),
+            270.0 => (-1.0, 0.0),
+            d => d.to_radians().sin_cos(),
+        };
         let e_x = -Vec2::new(c, s);
         let m = if self.mirror { -1.0 } else { 1.0 };
         (e_x, m * Vec2::new(-e_x.y, e_x.x))

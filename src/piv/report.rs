@@ -28,8 +28,8 @@ pub struct MetricsFile {
     pub dt_match: f64,
     pub mapping: Mapping,
     pub settings: Settings,
-    /// Interrogation window in the comparison frame (l units).
-    pub window: f64,
+    /// Interrogation window (widths along xi and eta) in the comparison frame (l units).
+    pub window: [f64; 2],
     /// Reference point of the mapping (simulation coordinates).
     pub x_ref: Vec2Json,
     /// Velocity metrics of the simulated against the measured field (lab-frame disturbance
@@ -436,8 +436,8 @@ fn write_mcap(c: &Comparison, recording: &Path, path: &Path) -> anyhow::Result<(
         frame: "comparison".into(),
         sampling: "window".into(),
         core_radius: 0.0,
-        window_x: c.window,
-        window_z: c.window,
+        window_x: c.window[0],
+        window_z: c.window[1],
         nx: s.grid.nx() as u64,
         nz: s.grid.ny() as u64,
         x: s.grid.x.clone(),
