@@ -211,21 +211,24 @@ impl Snapshot {
 
     /// Distance from each point (in `frame`) to the body polyline.
     pub fn distance_to_body(&self, points: &[Vec2], frame: FrameKind) -> Vec<f64> {
-        let outline = self.body_outline(frame);
-        points
-            .iter()
-            .map(|&p| {
-                outline
-                    .windows(2)
-                    .map(|s| {
-                        let d = s[1] - s[0];
-                        let f = ((p - s[0]).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
-                        (p - (s[0] + f * d)).norm()
-                    })
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect()
+        distance_to_polyline(points, &self.body_outline(frame))
     }
+}
+
+/// Distance from each point to a polyline.
+pub fn distance_to_polyline(points: &[Vec2], line: &[Vec2]) -> Vec<f64> {
+    points
+        .iter()
+        .map(|&p| {
+            line.windows(2)
+                .map(|s| {
+                    let d = s[1] - s[0];
+                    let f = ((p - s[0]).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+                    (p - (s[0] + f * d)).norm()
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect()
 }
 
 /// The Lamb-Oseen display core as a kernel: u_theta = Gamma / 2 pi r (1 - exp(-r^2 / r_c^2)).

@@ -229,7 +229,7 @@ pub fn compare(
         .map(|&p| map.sim_to_frame(p, x_ref))
         .collect();
     let points = crate::field::grid_points(&xi, &eta);
-    let outside = distances(&points, &body)
+    let outside = crate::field::distance_to_polyline(&points, &body)
         .into_iter()
         .map(|d| d > settings.body_margin);
     let in_roi = points.iter().map(|&p| {
@@ -360,22 +360,6 @@ fn reference_point(snap: &Snapshot, origin: Origin, frame: FrameKind) -> Vec2 {
             }
         }
     }
-}
-
-/// Distance from each point to a polyline.
-fn distances(points: &[Vec2], line: &[Vec2]) -> Vec<f64> {
-    points
-        .iter()
-        .map(|&p| {
-            line.windows(2)
-                .map(|s| {
-                    let d = s[1] - s[0];
-                    let f = ((p - s[0]).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
-                    (p - (s[0] + f * d)).norm()
-                })
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect()
 }
 
 /// rms(b - a) / rms(a) over nodes where both are valid (0 when undefined).
