@@ -422,6 +422,37 @@ fn outputs_and_errors() {
             );
         }
     }
+    // A PIV time through --t0: PIV time 0 is simulated time 0, and one PIV second is
+    // (U_p / L)(l / U) = 2 simulated units here.
+    let tau = format!("{}", snap.t / 2.0);
+    let mut args: Vec<&str> = base
+        .iter()
+        .copied()
+        .filter(|a| *a != "--step" && *a != "160")
+        .collect();
+    let timed = dir.path().join("timed");
+    args.extend([
+        "--t0",
+        "0,0",
+        "--piv-time",
+        &tau,
+        "--out",
+        timed.to_str().unwrap(),
+    ]);
+    let run = undulate(&args);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(timed.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(m["step"], 160);
+    assert!(
+        m["dt_match"].as_f64().unwrap().abs() < 1e-12,
+        "{}",
+        m["dt_match"]
+    );
     // Bad input: one line naming the flag or file, exit 2.
     let ragged = dir.path().join("ragged.txt");
     let text = std::fs::read_to_string(&file).unwrap();

@@ -162,6 +162,14 @@ pub struct CompareArgs {
     /// Recorded step to compare at.
     #[arg(long)]
     pub step: Option<u64>,
+    /// PIV time of the frame (s), mapped to simulated time through --t0 [default: the
+    /// file's own frame time, when it has one and --t0 is given].
+    #[arg(long, requires = "t0", allow_negative_numbers = true)]
+    pub piv_time: Option<f64>,
+    /// TAU0,T0: PIV time TAU0 (s) is simulated time T0; later PIV times scale by
+    /// (U_p / L) (l / U).
+    #[arg(long, allow_hyphen_values = true, value_name = "TAU0,T0")]
+    pub t0: Option<String>,
     /// Frame of the compared velocities [default: lab, the disturbance velocity].
     #[arg(long, value_enum)]
     pub frame: Option<FrameKind>,
