@@ -83,6 +83,13 @@ enum Command {
     },
     /// Summarise a recording: topics, message counts, time range, case, fields.
     Inspect { file: PathBuf },
+    /// Write everything readable in a damaged recording (an interrupted run's, a truncated
+    /// copy) to a new, valid and indexed recording.
+    Recover {
+        file: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Write the scalar fields of one topic as CSV to standard output.
     Export {
         file: PathBuf,
@@ -322,12 +329,32 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             let name = file
                 .file_stem()
                 .map_or("replay".into(), |s| s.to_string_lossy());
-            let mut sinks = rerun.sinks(&name)?;
-            let steps = undulate::record::replay::replay(&rec, &mut sinks)?;
+            // The .rrd is written beside its path and renamed when whole: a failed replay
+            // leaves nothing behind.
+            let partial = rerun.rrd.as_ref().map(|p| p.with_extension("rrd.partial"));
+            let steps = RerunArgs {
+                rrd: partial.clone(),
+                rerun_connect: rerun.rerun_connect.clone(),
+                ..rerun
+            }
+            .sinks(&name)
+            .and_then(|mut sinks| undulate::record::replay::replay(&rec, &mut sinks));
+            if let (Some(partial), Some(rrd)) = (&partial, &rerun.rrd) {
+                match &steps {
+                    Ok(_) => std::fs::rename(partial, rrd).with_context(|| {
+                        format!("renaming {} to {}", partial.display(), rrd.display())
+                    })?,
+                    Err(_) => {
+                        let _ = std::fs::remove_file(partial);
+                    }
+                }
+            }
+            let steps = steps?;
             say!("replayed {steps} steps from {}", file.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Inspect { file } => inspect(&open_recording(&file)?),
+        Command::Recover { file, out } => recover(&file, &out),
         Command::Export {
             file,
             topic,
@@ -338,6 +365,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             let stdout = std::io::stdout();
             match export_csv(&rec, &topic, &fields, &mut stdout.lock()) {
                 Err(e) if is_broken_pipe(&e) => Ok(ExitCode::SUCCESS),
+                Err(e) if is_read_error(&e) => Err(e),
                 Err(e) => Err(UsageError(format!("{e:#}")).into()),
                 Ok(_) => Ok(ExitCode::SUCCESS),
             }
@@ -412,11 +440,72 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
     }
 }
 
+/// Opens a recording for reading. A file that is not a readable recording (empty, not MCAP,
+/// foreign, damaged or truncated) is exit code 1, with the same words from every command.
 fn open_recording(file: &Path) -> anyhow::Result<Recording> {
+    if !file.exists() {
+        return Err(UsageError(format!(
+            "no such file: {}{}",
+            file.display(),
+            partial_hint(file)
+        ))
+        .into());
+    }
+    Recording::open(file)
+}
+
+/// A run killed before it closed its recording leaves it in `.<name>.<pid>.partial` beside
+/// the path: says where, and how to recover it.
+fn partial_hint(file: &Path) -> String {
+    let (Some(dir), Some(name)) = (file.parent(), file.file_name()) else {
+        return String::new();
+    };
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    let prefix = format!(".{}.", name.to_string_lossy());
+    let found = std::fs::read_dir(dir).ok().and_then(|entries| {
+        entries
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .find(|n| n.starts_with(&prefix) && n.ends_with(".partial"))
+    });
+    match found {
+        Some(p) => {
+            let p = dir.join(p);
+            format!(
+                " (a run that did not finish left {}: `undulate recover {} --out {}`)",
+                p.display(),
+                p.display(),
+                file.display()
+            )
+        }
+        None => String::new(),
+    }
+}
+
+fn is_read_error(e: &anyhow::Error) -> bool {
+    e.downcast_ref::<undulate::record::reader::ReadError>()
+        .is_some()
+}
+
+/// `undulate recover`: everything readable into a new recording.
+fn recover(file: &Path, out: &Path) -> anyhow::Result<ExitCode> {
+    not_an_input("--out", out, &[file.to_path_buf()])?;
     if !file.exists() {
         return Err(UsageError(format!("no such file: {}", file.display())).into());
     }
-    Recording::open(file).map_err(|e| UsageError(format!("{e:#}")).into())
+    let scan = undulate::record::recover::recover(file, out)?;
+    let lost = if scan.damage.is_empty() {
+        "nothing was damaged".to_string()
+    } else {
+        let all: Vec<&str> = scan.damage.iter().map(|d| d.what.as_str()).collect();
+        format!("skipped: {}", all.join("; "))
+    };
+    say!("wrote {}: {}; {lost}", out.display(), scan.readable());
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Where a run writes: the recording and, every so many steps, its checkpoint.

@@ -28,7 +28,7 @@ pub struct Channel<'a> {
 }
 
 /// The temporary file a recording is written to: `.<name>.<pid>.partial` beside it.
-fn partial_path(path: &Path) -> PathBuf {
+pub(crate) fn partial_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map_or_else(|| "recording".into(), |n| n.to_string_lossy());

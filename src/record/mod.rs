@@ -4,6 +4,7 @@
 pub mod mcap_sink;
 pub mod messages;
 pub mod reader;
+pub mod recover;
 pub mod replay;
 #[cfg(feature = "rerun")]
 pub mod rerun_sink;

@@ -13,7 +13,13 @@ pub fn replay(rec: &Recording, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<u6
         let Item::Message { topic, data, .. } = item else {
             return Ok(());
         };
-        let step: u64 = serde_json::from_slice::<StepOnly>(data)?.step;
+        let step: u64 = serde_json::from_slice::<StepOnly>(data)
+            .with_context(|| {
+                format!(
+                    "a message on {topic} has no step number: not a recording of `undulate run`"
+                )
+            })?
+            .step;
         if current.as_ref().is_some_and(|(s, ..)| *s != step) {
             if let Some((_, record, due)) = current.take() {
                 emit(&record, &due, sinks)?;
