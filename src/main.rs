@@ -11,7 +11,7 @@ use std::time::Instant;
 use undulate::case::{BUILTIN, Case, CaseError};
 use undulate::field::output::Field;
 use undulate::field::{FrameKind, GridSpec, Sampling, Snapshot, StepSelector};
-use undulate::record::mcap_sink::McapSink;
+use undulate::record::mcap_sink::{McapSink, WriteFailed};
 use undulate::record::reader::{Recording, export_csv};
 use undulate::record::{Sink, topics};
 use undulate::sim::{Checkpoint, RunOutcome, Simulation};
@@ -627,13 +627,17 @@ fn run(mut sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<
     );
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    let outcome = outcome.with_context(|| {
-        if no_mcap {
-            "the run stopped".to_string()
-        } else {
-            format!("recording so far kept in {}", out.display())
-        }
-    })?;
+    let outcome = match outcome {
+        // The recording could not be kept: the error says so, and where what was written is.
+        Err(e) if e.downcast_ref::<WriteFailed>().is_some() => return Err(e),
+        outcome => outcome.with_context(|| {
+            if no_mcap {
+                "the run stopped".to_string()
+            } else {
+                format!("recording so far kept in {}", out.display())
+            }
+        })?,
+    };
 
     let per = case
         .midline()

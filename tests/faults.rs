@@ -164,3 +164,125 @@ fn a_long_run_reserves_no_memory_up_front() {
     );
     assert!(kb < 3_000_000, "{kb} kB");
 }
+
+/// `--out /dev/full`: exit 1 with "No space left on device" (the earlier writer panicked,
+/// "self.writer should never be None", exit 101), and the device is still a device (the
+/// temporary-file writer renamed a regular file over /dev/full). /dev/null takes a run.
+#[test]
+fn a_full_device_stops_the_run_cleanly() {
+    use std::os::unix::fs::FileTypeExt;
+    let o = undulate(&[
+        "run",
+        "wagner",
+        "--set",
+        "time.t_end=1",
+        "--out",
+        "/dev/full",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("No space left on device"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for dev in ["/dev/full", "/dev/null"] {
+        let kind = std::fs::metadata(dev).unwrap().file_type();
+        assert!(kind.is_char_device(), "{dev} is no longer a device");
+    }
+    let o = undulate(&[
+        "run",
+        "wagner",
+        "--set",
+        "time.t_end=1",
+        "--out",
+        "/dev/null",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        std::fs::metadata("/dev/null")
+            .unwrap()
+            .file_type()
+            .is_char_device()
+    );
+}
+
+/// `--out` a symbolic link: the file it points to gets the recording, the link stays.
+#[test]
+fn a_link_as_out_keeps_the_link() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("real.mcap");
+    let link = dir.path().join("link.mcap");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let o = undulate(&[
+        "run",
+        "wagner",
+        "--set",
+        "time.t_end=0.5",
+        "--out",
+        link.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(loads_count(&target), 25);
+}
+
+/// A tmpfs of 2 MB mounted for the test (root only), unmounted on drop.
+struct SmallDisk(tempfile::TempDir);
+
+impl SmallDisk {
+    fn mount() -> Option<SmallDisk> {
+        let dir = tempfile::tempdir().ok()?;
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", "size=2m", "tmpfs"])
+            .arg(dir.path())
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then_some(SmallDisk(dir))
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(self.0.path()).status();
+    }
+}
+
+/// A disk that fills in the middle of a run: exit 1, "No space left on device", and the
+/// recording of the steps written so far kept readable at --out (the earlier writer said
+/// "recording so far kept" about a file without an index that no reader opened). Needs
+/// root for the small tmpfs; skipped otherwise.
+#[test]
+fn a_disk_that_fills_keeps_a_readable_recording() {
+    let Some(disk) = SmallDisk::mount() else {
+        eprintln!("SKIPPED: cannot mount a small tmpfs (needs root)");
+        return;
+    };
+    let out = disk.0.path().join("full.mcap");
+    let o = undulate(&[
+        "run",
+        "wagner",
+        "--set",
+        "time.t_end=100",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("{err}");
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("No space left on device") && err.contains("kept in"),
+        "{err}"
+    );
+    let n = loads_count(&out);
+    println!("a 2 MB disk kept {n} steps");
+    assert!(n > 100, "{n}");
+    let left: Vec<_> = std::fs::read_dir(disk.0.path())
+        .unwrap()
+        .flatten()
+        .collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+}

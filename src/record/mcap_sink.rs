@@ -11,13 +11,35 @@ use std::path::{Path, PathBuf};
 /// An MCAP file of JSON messages with JSON Schemas: written into a temporary file beside the
 /// target and renamed over it when closed, so a run that fails to start, or runs beside another
 /// on the same path, never damages a file already there.
+///
+/// A target that is not a regular file (a device such as /dev/null or /dev/full, a pipe) is
+/// written directly; a symbolic link's target is written, the link kept. A write that fails
+/// (a full disk) ends the file: [`McapFile::finish`] then recovers what was written into the
+/// target, or says where it is and that it could not be closed ([`RecordingLost`]).
 pub struct McapFile {
     writer: Option<mcap::Writer<BufWriter<File>>>,
     /// Channel id per topic, in the order given.
     channels: Vec<u16>,
     sequence: u32,
     path: PathBuf,
-    partial: PathBuf,
+    /// The temporary file renamed over `path` when closed; none when `path` is written
+    /// directly.
+    partial: Option<PathBuf>,
+    /// Why writing stopped, after a failed write.
+    failed: Option<String>,
+}
+
+/// A recording whose writing failed: what went wrong, and what was kept where.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct WriteFailed(pub String);
+
+/// An MCAP error as the I/O error underneath when there is one ("No space left on device").
+fn io_cause(e: mcap::McapError) -> anyhow::Error {
+    match e {
+        mcap::McapError::Io(io) => io.into(),
+        e => e.into(),
+    }
 }
 
 /// One channel of an [`McapFile`]: topic, schema name and schema text.
@@ -50,29 +72,109 @@ impl McapFile {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
-        let partial = partial_path(path);
-        let file =
-            File::create(&partial).with_context(|| format!("creating {}", partial.display()))?;
-        let mut writer = mcap::WriteOptions::new()
+        // A link's target is what gets replaced; a device or pipe is written as it is.
+        let path = match std::fs::symlink_metadata(path) {
+            Ok(m) if m.file_type().is_symlink() => path
+                .canonicalize()
+                .or_else(|_| {
+                    // A link to a file not there yet.
+                    let to = std::fs::read_link(path)?;
+                    Ok::<_, std::io::Error>(match path.parent() {
+                        Some(dir) if to.is_relative() => dir.join(to),
+                        _ => to,
+                    })
+                })
+                .unwrap_or(path.into()),
+            _ => path.to_path_buf(),
+        };
+        let direct = std::fs::metadata(&path).is_ok_and(|m| !m.is_file());
+        let (file, partial) = if direct {
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(&path)
+                .with_context(|| format!("opening {}", path.display()))?;
+            (file, None)
+        } else {
+            let partial = partial_path(&path);
+            let file = File::create(&partial)
+                .with_context(|| format!("creating {}", partial.display()))?;
+            (file, Some(partial))
+        };
+        let mut out = McapFile {
+            writer: None,
+            channels: Vec::new(),
+            sequence: 0,
+            path,
+            partial,
+            failed: None,
+        };
+        let writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .profile("")
-            .create(BufWriter::new(file))?;
-        let mut ids = Vec::new();
+            .create(BufWriter::new(file))
+            .map_err(|e| out.fail(e))?;
+        out.writer = Some(writer);
         for c in channels {
-            let schema = writer.add_schema(c.schema_name, "jsonschema", c.schema.as_bytes())?;
-            ids.push(writer.add_channel(schema, c.topic, "json", &BTreeMap::new())?);
+            let w = out.writer.as_mut().context("MCAP writer failed")?;
+            let id = w
+                .add_schema(c.schema_name, "jsonschema", c.schema.as_bytes())
+                .and_then(|schema| w.add_channel(schema, c.topic, "json", &BTreeMap::new()));
+            let id = id.map_err(|e| out.fail(e))?;
+            out.channels.push(id);
         }
-        writer.write_metadata(&mcap::records::Metadata {
+        let w = out.writer.as_mut().context("MCAP writer failed")?;
+        w.write_metadata(&mcap::records::Metadata {
             name: metadata.0.into(),
             metadata: metadata.1,
-        })?;
-        Ok(McapFile {
-            writer: Some(writer),
-            channels: ids,
-            sequence: 0,
-            path: path.to_path_buf(),
-            partial,
         })
+        .map_err(|e| out.fail(e))?;
+        Ok(out)
+    }
+
+    /// Notes a failed write and drops the writer without closing it (the mcap writer cannot
+    /// be used, nor dropped, after an I/O error: it would panic); returns the error.
+    fn fail(&mut self, e: mcap::McapError) -> anyhow::Error {
+        std::mem::forget(self.writer.take());
+        let e = io_cause(e).context(format!("writing {}", self.path.display()));
+        self.failed.get_or_insert_with(|| format!("{e:#}"));
+        e
+    }
+
+    /// After a failed write, keeps what can be kept and says so in the error: the readable
+    /// part of the temporary file recovered into the target, or (no room for a copy) the
+    /// temporary file itself cut after its last whole chunk, closed without an index and
+    /// renamed; or says where what was written is.
+    fn salvage(&mut self) -> anyhow::Result<()> {
+        let Some(cause) = self.failed.take() else {
+            return Ok(());
+        };
+        let Some(partial) = self.partial.take() else {
+            return Err(WriteFailed(format!("{cause}; no recording could be kept")).into());
+        };
+        let path = self.path.display();
+        let kept = match super::recover::recover(&partial, &self.path) {
+            Ok(scan) => {
+                let _ = std::fs::remove_file(&partial);
+                Ok(format!("the recording so far is kept in {path} ({})", scan.readable()))
+            }
+            Err(_) => super::recover::close_in_place(&partial).and_then(|scan| {
+                std::fs::rename(&partial, &self.path)?;
+                Ok(format!(
+                    "the recording so far is kept in {path} ({}), without its index (`undulate recover` adds one)",
+                    scan.readable()
+                ))
+            }),
+        };
+        Err(WriteFailed(match kept {
+            Ok(kept) => format!("{cause}; {kept}"),
+            Err(e) => format!(
+                "{cause}; the recording could not be closed ({e:#}): what was written is in {} \
+                 (`undulate recover {} --out {path}` once there is space)",
+                partial.display(),
+                partial.display(),
+            ),
+        })
+        .into())
     }
 
     pub fn path(&self) -> &Path {
@@ -88,26 +190,45 @@ impl McapFile {
             log_time: log_time(t),
             publish_time: log_time(t),
         };
+        if let Some(failed) = &self.failed {
+            anyhow::bail!("{failed}");
+        }
         let writer = self
             .writer
             .as_mut()
             .context("MCAP writer already finished")?;
-        writer.write_to_known_channel(&header, data)?;
-        Ok(())
+        writer
+            .write_to_known_channel(&header, data)
+            .map_err(|e| self.fail(e))
     }
 
-    /// Closes the file and renames it over the target.
+    /// Closes the file and renames it over the target; after a failed write, keeps what can
+    /// be kept (see [`McapFile::salvage`]).
     pub fn finish(&mut self) -> anyhow::Result<()> {
-        if let Some(mut w) = self.writer.take() {
-            w.finish()?;
-            let file = w.into_inner().into_inner().map_err(|e| e.into_error())?;
-            file.sync_all()?;
-            std::fs::rename(&self.partial, &self.path).with_context(|| {
-                format!(
-                    "renaming {} to {}",
-                    self.partial.display(),
-                    self.path.display()
-                )
+        let Some(mut w) = self.writer.take() else {
+            return self.salvage();
+        };
+        if let Err(e) = w.finish() {
+            self.writer = Some(w);
+            self.fail(e);
+            return self.salvage();
+        }
+        let closed = w
+            .into_inner()
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|file| match self.partial {
+                // A device or pipe has nothing to sync (/dev/null refuses).
+                None => Ok(()),
+                Some(_) => file.sync_all(),
+            });
+        if let Err(e) = closed {
+            self.failed = Some(format!("writing {}: {e}", self.path.display()));
+            return self.salvage();
+        }
+        if let Some(partial) = self.partial.take() {
+            std::fs::rename(&partial, &self.path).with_context(|| {
+                format!("renaming {} to {}", partial.display(), self.path.display())
             })?;
         }
         Ok(())

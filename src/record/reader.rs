@@ -101,6 +101,8 @@ pub struct Scan {
     pub finished: bool,
     /// Channels whose messages are not JSON: topic and encoding.
     pub foreign: Vec<(String, String)>,
+    /// Where the last record read whole before any damage ends.
+    pub clean_end: u64,
 }
 
 impl Scan {
@@ -840,6 +842,7 @@ fn walk(path: &Path, f: &mut dyn FnMut(Item) -> anyhow::Result<()>) -> anyhow::R
     // Where the data section ends for certain: the summary (with a good footer) or the file.
     let end = tail.summary_start.unwrap_or(len);
     let mut pos = 8;
+    walk.scan.clean_end = pos;
     let mut data_end = false;
     let mut truncated = false;
     while pos < len {
@@ -865,6 +868,9 @@ fn walk(path: &Path, f: &mut dyn FnMut(Item) -> anyhow::Result<()>) -> anyhow::R
             match walk.chunk(&mut src, pos, n, avail)? {
                 Some(used) => {
                     pos += RECORD_HEAD + used;
+                    if walk.scan.damage.is_empty() {
+                        walk.scan.clean_end = pos;
+                    }
                     continue;
                 }
                 None if n <= avail => {
@@ -948,6 +954,9 @@ fn walk(path: &Path, f: &mut dyn FnMut(Item) -> anyhow::Result<()>) -> anyhow::R
             _ => src.skip(n)?,
         }
         pos += RECORD_HEAD + n;
+        if walk.scan.damage.is_empty() {
+            walk.scan.clean_end = pos;
+        }
     }
     if !data_end && !truncated {
         walk.scan.damaged(

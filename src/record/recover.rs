@@ -24,7 +24,8 @@ pub fn recover(from: &Path, to: &Path) -> anyhow::Result<Scan> {
                 .map_or("no messages".to_string(), |d| d.what.clone())
         );
     }
-    let partial = partial_path(to);
+    // Not the name a writer of `to` in this process uses (a run recovering its own file).
+    let partial = partial_path(to).with_extension("recovering");
     let written = write(&rec, &partial).and_then(|()| {
         std::fs::rename(&partial, to)
             .with_context(|| format!("renaming {} to {}", partial.display(), to.display()))
@@ -90,4 +91,27 @@ fn write(rec: &Recording, path: &Path) -> anyhow::Result<()> {
     let file = w.into_inner().into_inner().map_err(|e| e.into_error())?;
     file.sync_all()?;
     Ok(())
+}
+
+/// Closes a recording whose writer stopped (a full disk) where it lies, needing no room for a
+/// copy: cut after the last record read whole before any damage, then a data end, a footer
+/// without a summary and the closing magic (50 bytes; the cut frees at least the unfinished
+/// chunk's head). The file is then a valid MCAP without an index. Returns what it holds.
+pub fn close_in_place(path: &Path) -> anyhow::Result<Scan> {
+    use std::io::Write;
+    let scan = Recording::scan(path)?;
+    let mut end = Vec::new();
+    end.push(0x0F);
+    end.extend(4u64.to_le_bytes());
+    end.extend(0u32.to_le_bytes());
+    end.push(0x02);
+    end.extend(20u64.to_le_bytes());
+    end.extend([0u8; 20]);
+    end.extend(mcap::MAGIC);
+    let mut file = std::fs::OpenOptions::new().write(true).open(path)?;
+    file.set_len(scan.clean_end)?;
+    std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(scan.clean_end))?;
+    file.write_all(&end)?;
+    file.sync_all()?;
+    Ok(Recording::open(path)?.health().clone())
 }
