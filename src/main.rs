@@ -274,6 +274,9 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             rerun,
         } => {
             let case = Case::load(&case_arg, &set).map_err(UsageError::from)?;
+            for w in case.warnings() {
+                eprintln!("warning: {w}");
+            }
             let sim = Simulation::new(&case).map_err(UsageError::from)?;
             let out = out
                 .unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.mcap", case.name)));

@@ -286,3 +286,51 @@ fn a_disk_that_fills_keeps_a_readable_recording() {
         .collect();
     assert_eq!(left.len(), 1, "{left:?}");
 }
+
+/// Physically impossible inputs stop before the run with exit 2 and one line naming the
+/// field (saithe-2d with A = 0.15 "diverged at step 1"; dt = 1e-300 ran with exit 0).
+#[test]
+fn impossible_inputs_are_case_errors() {
+    for (case, set, field) in [
+        ("saithe-2d", "motion.A=0.15", "motion.A = 0.15"),
+        ("wagner", "time.dt=1e-300", "time.dt = 1e-300"),
+        ("pitch-heave", "motion.omega=1e12", "motion.omega = 1e12"),
+        (
+            "eel",
+            "boundary_layer.Re=1e-300",
+            "boundary_layer.Re = 1e-300",
+        ),
+        ("anguilliform-recoil", "body.M_b=1e300", "body.M_b = 1e300"),
+        ("wagner", "motion.U=[1.0]", "motion.U = [1.0]"),
+    ] {
+        let o = undulate(&["run", case, "--set", set, "--no-mcap"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{case} {set}: {err}");
+        assert!(err.contains(field), "{case} {set}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+}
+
+/// A run that needs over 2 GB says so before it starts (body.N = 20000 took 6.3 GB and no
+/// step in 100 s without a word).
+#[test]
+fn a_huge_run_says_what_it_needs_first() {
+    use std::io::{BufRead, BufReader};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_undulate"))
+        .args(["run", "wagner", "--set", "body.N=20000", "--no-mcap"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    println!("{line}");
+    assert!(
+        line.starts_with("warning: this run needs about 6.4 GB"),
+        "{line}"
+    );
+}

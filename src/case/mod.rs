@@ -464,6 +464,11 @@ impl Case {
     /// Parses case TOML, applies overrides, validates.
     pub fn parse(text: &str, overrides: &[String]) -> Result<Case, CaseError> {
         let mut table: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
+        let mut checked = table.clone();
+        for kv in overrides {
+            apply_override(&mut checked, kv)?;
+        }
+        motion_types(&checked)?;
         let case: Case = if overrides.is_empty() {
             // Parsed as written, so an error names the line of the user's own file.
             toml::from_str(text).map_err(|e| toml_error(text, &e))?
@@ -539,6 +544,13 @@ impl Case {
                 positive("motion.U", speed)?;
                 positive("motion.omega", omega)?;
                 for (field, column) in [("motion.amplitude", amplitude), ("motion.phase", phase)] {
+                    if let Some(v) = column.iter().find(|v| !v.is_finite()) {
+                        return Err(bad(
+                            field,
+                            format!("{column:?}"),
+                            &format!("finite values ({v} is not)"),
+                        ));
+                    }
                     if column.len() != s.len() {
                         return Err(bad(
                             field,
@@ -694,7 +706,297 @@ impl Case {
                 ));
             }
         }
-        self.timing().map(|_| ())
+        self.timing()?;
+        self.physics().map(|_| ())
+    }
+
+    /// What the case asks that the model answers poorly (printed before a run), beyond the
+    /// hard limits that [`Case::validate`] refuses: results become doubtful, or the run needs
+    /// over 2 GB of memory.
+    pub fn warnings(&self) -> Vec<String> {
+        self.physics().unwrap_or_default()
+    }
+
+    /// The checks of what the model means, beyond each field's own range: an error beyond a
+    /// hard limit, a warning (returned) where results become doubtful.
+    fn physics(&self) -> Result<Vec<String>, CaseError> {
+        let mut warn = Vec::new();
+        self.inextensible()?;
+        let (dt, steps) = self.timing()?;
+        let (l, n, u) = (self.body.l, self.body.n as f64, self.speed());
+        let panels = self.flow.model == FlowKind::Panels;
+        let omega = self.omega();
+        // The wake's wavelength 2 pi U / omega against the panel length l / N: a sheet of
+        // vortices a panel apart cannot carry a wave shorter than two panels (error) and
+        // carries one shorter than eight poorly (warning).
+        if let (Some(omega), true) = (omega, panels) {
+            let per_wave = 2.0 * PI * u / omega / (l / n);
+            if per_wave < 2.0 {
+                return Err(bad(
+                    "motion.omega",
+                    Num(omega),
+                    &format!(
+                        "at most {:.4} here: the wake's wavelength 2 pi U / omega must span two panels of l / N = {:.4} (it spans {per_wave:.3e})",
+                        2.0 * PI * u / (2.0 * l / n),
+                        l / n
+                    ),
+                ));
+            }
+            if per_wave < 8.0 {
+                warn.push(format!(
+                    "motion.omega = {omega}: the wake's wavelength spans {per_wave:.1} panels; below 8 the shed vorticity is poorly resolved (raise body.N)"
+                ));
+            }
+        }
+        // Steps per period: the motion needs 8 steps a period to be sampled at all (error),
+        // 20 for the time differences of the loads to mean much (warning).
+        if let Some(period) = self.midline().period().filter(|_| !self.is_steady()) {
+            let per = period / dt;
+            let field = if self.time.steps_per_period.is_some() {
+                "time.steps_per_period"
+            } else {
+                "time.dt"
+            };
+            let value = Num(self.time.steps_per_period.unwrap_or(dt));
+            if per < 8.0 {
+                return Err(bad(
+                    field,
+                    &value,
+                    &format!(
+                        "at least 8 steps a period of {period:.4} (dt <= {:.4e}); this gives {per:.3}",
+                        period / 8.0
+                    ),
+                ));
+            }
+            if per < 20.0 {
+                warn.push(format!(
+                    "{field} = {value}: {per:.1} steps a period; below 20 the loads' time differences are poor"
+                ));
+            }
+        }
+        // The step against the panel length: the shed vortex goes k U dt behind the trailing
+        // edge. Under a thousandth of a panel it sits on the edge and the pressure's
+        // d(phi)/dt is round-off over dt (dt = 1e-300 gave C_L = 1e299); over ten panels a
+        // step the wake is not resolved (errors); outside 0.02 to 2 doubtful (warning).
+        if panels && !self.is_steady() {
+            let ratio = u * dt / (l / n);
+            let field = match (self.time.dt, self.time.steps_per_period) {
+                (_, Some(_)) => "time.steps_per_period",
+                _ => "time.dt",
+            };
+            let value = Num(self.time.steps_per_period.unwrap_or(dt));
+            if !(1e-3..=10.0).contains(&ratio) {
+                return Err(bad(
+                    field,
+                    &value,
+                    &format!(
+                        "such that U dt / (l / N) is in [0.001, 10], dt in [{:.3e}, {:.3e}] (it is {ratio:.3e}; eq 2.93 takes 1)",
+                        1e-3 * l / (n * u),
+                        10.0 * l / (n * u)
+                    ),
+                ));
+            }
+            if !(0.02..=2.0).contains(&ratio) {
+                warn.push(format!(
+                    "{field} = {value}: the body moves {ratio:.3} panels a step; outside 0.02 to 2 the shed wake is doubtful (eq 2.93 takes 1)"
+                ));
+            }
+        }
+        if let Some(bl) = &self.boundary_layer {
+            // The layer at the tail is about 5 l / sqrt(Re) thick: at Re = 100 half the body,
+            // where thin-layer equations mean nothing; beyond 1e8 no layer stays laminar.
+            // Below 1e3 (a layer over 0.16 l) and beyond 5e5 (transition on a flat plate)
+            // the laminar layer is doubtful.
+            if !(100.0..=1e8).contains(&bl.re) {
+                return Err(bad(
+                    "boundary_layer.Re",
+                    Num(bl.re),
+                    "in [100, 1e8]: the laminar thin-layer model holds between (its thickness at the tail is 5 l / sqrt(Re))",
+                ));
+            }
+            if !(1e3..=5e5).contains(&bl.re) {
+                warn.push(format!(
+                    "boundary_layer.Re = {}: outside 1e3 to 5e5 a laminar boundary layer is doubtful (thick, or past transition)",
+                    bl.re
+                ));
+            }
+        }
+        // M_b is mass per span on rho l^2: a fish is 0.02 to 0.1 (a tenth of its length thick
+        // at the water's density). Over 1 is denser than lead at that thickness (warning);
+        // over 100 no body is that heavy and the recoil is round-off (error; 1e300
+        // overflowed the inertia).
+        let mass = self.body_mass();
+        if mass > 100.0 {
+            let field = if self.body.mass_table.is_some() {
+                "body.mass_table.m_b"
+            } else {
+                "body.M_b"
+            };
+            return Err(bad(
+                field,
+                Num(mass),
+                "a body mass per span of at most 100 rho l^2 (a fish is about 0.05)",
+            ));
+        }
+        if mass > 1.0 {
+            warn.push(format!(
+                "body mass M_b = {mass}: over 1 rho l^2 is denser than lead at a fish's thickness"
+            ));
+        }
+        let bytes = self.memory_estimate(steps);
+        if bytes > 2e9 {
+            let lu = if panels && n >= 5000.0 {
+                format!(
+                    "; each step factors a {} x {} matrix ({:.1e} flops: minutes)",
+                    self.body.n,
+                    self.body.n,
+                    2.0 / 3.0 * n.powi(3)
+                )
+            } else {
+                String::new()
+            };
+            warn.push(format!(
+                "this run needs about {:.1} GB of memory (body.N = {}, time.steps = {steps}){lu}",
+                bytes / 1e9,
+                self.body.n
+            ));
+        }
+        Ok(warn)
+    }
+
+    /// Bytes a run needs, roughly: the influence matrix and its LU factors (2 x 8 N^2 with
+    /// panels), the run summary and the wake (about 200 bytes a step), the boundary layer's
+    /// profiles (both sides, two time levels, three arrays of J + 1).
+    pub fn memory_estimate(&self, steps: u64) -> f64 {
+        let n = self.body.n as f64;
+        let matrix = match self.flow.model {
+            FlowKind::Panels => 2.0 * 8.0 * n * n,
+            FlowKind::ElongatedBody => 0.0,
+        };
+        let layer = self.boundary_layer.as_ref().map_or(0.0, |b| {
+            2.0 * 2.0 * 3.0 * 8.0 * b.stations as f64 * (b.j as f64 + 1.0)
+        });
+        matrix + 200.0 * steps as f64 + layer
+    }
+
+    /// The angular frequency of a periodic motion.
+    fn omega(&self) -> Option<f64> {
+        match self.motion {
+            Motion::PitchHeave { omega, .. }
+            | Motion::Waving { omega, .. }
+            | Motion::WavingTable { omega, .. }
+            | Motion::Surge { omega, .. }
+            | Motion::Chopra { omega, .. } => Some(omega),
+            Motion::Steady { .. } | Motion::Impulsive { .. } => None,
+        }
+    }
+
+    /// The body's mass per span: M_b, or the integral of the mass table (trapezoidal).
+    fn body_mass(&self) -> f64 {
+        match &self.body.mass_table {
+            Some(t) => {
+                t.s.windows(2)
+                    .zip(t.m_b.windows(2))
+                    .map(|(s, m)| 0.5 * (s[1] - s[0]) * (m[0] + m[1]))
+                    .sum()
+            }
+            None => self.body.mass,
+        }
+    }
+
+    /// The travelling wave's slope |dh_z/ds| stays below 1 (eq 3.4: dx/ds = sqrt(1 - h_s^2)
+    /// is real), or a case error naming the amplitude and its limit.
+    fn inextensible(&self) -> Result<(), CaseError> {
+        let wave = match self.midline_wave() {
+            Some(w) => w,
+            None => return Ok(()),
+        };
+        let (slope, at) = wave.max_slope();
+        if slope < 1.0 {
+            return Ok(());
+        }
+        let why = format!(
+            "the wave's slope |dh_z/ds| reaches {slope:.4} at s = {at:.3}, and inextensibility (eq 3.4) needs it below 1"
+        );
+        match &wave.envelope {
+            Envelope::Analytic { a, b_amp, .. } => {
+                // The largest A that keeps the slope below 1, the rest as given.
+                let with_a = |a_new: f64| {
+                    let mut w = wave.clone();
+                    if let Envelope::Analytic { a, .. } = &mut w.envelope {
+                        *a = a_new;
+                    }
+                    w.max_slope().0
+                };
+                if with_a(0.0) >= 1.0 {
+                    return Err(bad("motion.B", b_amp, &format!("smaller: {why}")));
+                }
+                let (mut lo, mut hi) = (0.0, *a);
+                for _ in 0..50 {
+                    let mid = 0.5 * (lo + hi);
+                    if with_a(mid) < 1.0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                Err(bad(
+                    "motion.A",
+                    a,
+                    &format!("below {lo:.4} with the other motion parameters: {why}"),
+                ))
+            }
+            Envelope::Table { .. } => Err(bad(
+                "motion.amplitude",
+                "the table",
+                &format!("at most {:.4} times these values: {why}", 1.0 / slope),
+            )),
+        }
+    }
+
+    /// The travelling wave of a waving motion.
+    fn midline_wave(&self) -> Option<TravellingWave> {
+        let l = self.body.l;
+        match self.motion {
+            Motion::Waving {
+                a,
+                alpha,
+                b_amp,
+                beta,
+                b,
+                k,
+                omega,
+                xi,
+                ..
+            } => Some(TravellingWave {
+                length: l,
+                omega,
+                envelope: Envelope::Analytic {
+                    a,
+                    alpha,
+                    b_amp,
+                    beta,
+                    b,
+                    k,
+                    xi,
+                },
+            }),
+            Motion::WavingTable {
+                omega,
+                ref s,
+                ref amplitude,
+                ref phase,
+                ..
+            } => Some(TravellingWave {
+                length: l,
+                omega,
+                envelope: Envelope::Table {
+                    amplitude: Spline::new(s, amplitude)?,
+                    phase: Spline::new(s, phase)?,
+                },
+            }),
+            _ => None,
+        }
     }
 
     /// Start time of the boundary layer, if there is one.
@@ -736,7 +1038,7 @@ impl Case {
                             .into(),
                     ));
                 };
-                (p * period / dt).round() as u64
+                steps_for(self, p * period, dt)?
             }
             (None, None, Some(t_end)) => {
                 let t_end = positive("time.t_end", t_end)?;
@@ -747,7 +1049,7 @@ impl Case {
                         &format!("at least one time step, dt = {dt}"),
                     ));
                 }
-                (t_end / dt).round() as u64
+                steps_for(self, t_end, dt)?
             }
             (None, None, None) => {
                 return Err(CaseError(
@@ -900,11 +1202,47 @@ impl Case {
     }
 }
 
+/// The steps to simulated time `t` at `dt`; too many is the time step's fault, named.
+fn steps_for(case: &Case, t: f64, dt: f64) -> Result<u64, CaseError> {
+    const MAX: f64 = 5e7;
+    let steps = (t / dt).round();
+    if steps <= MAX {
+        return Ok(steps as u64);
+    }
+    let (field, value) = match case.time.steps_per_period {
+        Some(n) => ("time.steps_per_period", n),
+        None => ("time.dt", dt),
+    };
+    Err(bad(
+        field,
+        Num(value),
+        &format!(
+            "such that the run takes at most 5e7 steps (it takes {:.3e}; dt >= {:.3e})",
+            steps,
+            t / MAX
+        ),
+    ))
+}
+
+/// A number as a user reads it: 1e300, not three hundred digits.
+struct Num(f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        let v = self.0;
+        if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
+
 fn finite(field: &str, v: f64) -> Result<f64, CaseError> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(bad(field, v, "a finite number"))
+        Err(bad(field, Num(v), "a finite number"))
     }
 }
 
@@ -912,7 +1250,7 @@ fn positive(field: &str, v: f64) -> Result<f64, CaseError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(bad(field, v, "a finite number > 0"))
+        Err(bad(field, Num(v), "a finite number > 0"))
     }
 }
 
@@ -920,7 +1258,7 @@ fn non_negative(field: &str, v: f64) -> Result<f64, CaseError> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(bad(field, v, "a finite number >= 0"))
+        Err(bad(field, Num(v), "a finite number >= 0"))
     }
 }
 
@@ -928,7 +1266,7 @@ fn in_range(field: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<f64,
     if v.is_finite() && v > lo && v < hi {
         Ok(v)
     } else {
-        Err(bad(field, v, allowed))
+        Err(bad(field, Num(v), allowed))
     }
 }
 
@@ -944,6 +1282,34 @@ fn toml_error(text: &str, e: &toml::de::Error) -> CaseError {
         e.message().trim().replace('\n', " "),
         at.unwrap_or_default()
     ))
+}
+
+/// Names a motion field of the wrong type. The motion is an internally tagged enum, and
+/// serde's error for it names no field ("invalid type: sequence, expected f64" for
+/// `U = [1.0]`).
+fn motion_types(table: &toml::Table) -> Result<(), CaseError> {
+    const NUMBERS: [&str; 11] = [
+        "U", "alpha", "A", "B", "b", "omega", "beta", "k", "xi", "h", "alpha_0",
+    ];
+    const ARRAYS: [&str; 3] = ["s", "amplitude", "phase"];
+    let Some(toml::Value::Table(motion)) = table.get("motion") else {
+        return Ok(());
+    };
+    let number = |v: &toml::Value| matches!(v, toml::Value::Float(_) | toml::Value::Integer(_));
+    for (key, value) in motion {
+        let (ok, allowed) = if NUMBERS.contains(&key.as_str()) {
+            (number(value), "a number")
+        } else if ARRAYS.contains(&key.as_str()) {
+            let ok = value.as_array().is_some_and(|a| a.iter().all(number));
+            (ok, "an array of numbers")
+        } else {
+            continue;
+        };
+        if !ok {
+            return Err(bad(&format!("motion.{key}"), value, allowed));
+        }
+    }
+    Ok(())
 }
 
 /// Sets `section.key=value` in the case table; the value is read as TOML (a number, boolean,
@@ -1029,6 +1395,87 @@ mod tests {
             "{}",
             e.0
         );
+    }
+
+    /// Physically impossible inputs are case errors naming the field and its limit (each
+    /// passed validation before: "diverges at step 1", C_L = 1e299, C_T = 3e20, C_D = 6.6e42,
+    /// a non-finite inertia; `U = [1.0]` named no field; a NaN amplitude blamed motion.s).
+    #[test]
+    fn impossible_physics_names_the_field() {
+        let table = "name = \"t\"\n[body]\nN = 40\n[motion]\nkind = \"waving-table\"\nomega = 6.0\n\
+                     s = [0.0, 0.5, 1.0]\namplitude = [0.02, nan, 0.1]\nphase = [0.0, 1.0, 2.0]\n\
+                     [time]\nperiods = 1\n";
+        let cases: &[(&str, &str, &[&str])] = &[
+            (
+                "saithe-2d",
+                "motion.A=0.15",
+                &["motion.A = 0.15", "below 0.1236", "eq 3.4"],
+            ),
+            ("wagner", "time.dt=1e-300", &["time.dt = 1e-300"]),
+            (
+                "wagner",
+                "time.dt=1e-6",
+                &["time.dt = 1e-6", "U dt / (l / N)"],
+            ),
+            (
+                "saithe-2d",
+                "time.steps_per_period=4",
+                &["time.steps_per_period = 4", "8 steps a period"],
+            ),
+            (
+                "pitch-heave",
+                "motion.omega=1e12",
+                &["motion.omega = 1e12", "two panels"],
+            ),
+            (
+                "eel",
+                "boundary_layer.Re=1e-300",
+                &["boundary_layer.Re = 1e-300", "[100, 1e8]"],
+            ),
+            (
+                "anguilliform-recoil",
+                "body.M_b=1e300",
+                &["body.M_b = 1e300", "at most 100"],
+            ),
+            (
+                "wagner",
+                "motion.U=[1.0]",
+                &["motion.U = [1.0]", "a number"],
+            ),
+        ];
+        for (case, set, expect) in cases {
+            let e = Case::load(case, &[set.to_string()]).unwrap_err().0;
+            for x in *expect {
+                assert!(e.contains(x), "{case} {set}: {e}");
+            }
+            assert_eq!(e.lines().count(), 1);
+        }
+        let e = Case::parse(table, &[]).unwrap_err().0;
+        assert!(
+            e.starts_with("motion.amplitude") && e.contains("NaN"),
+            "{e}"
+        );
+    }
+
+    /// Doubtful inputs warn, the built-in cases do not; a run over 2 GB says so first.
+    #[test]
+    fn doubtful_inputs_warn() {
+        for (name, _) in BUILTIN {
+            let w = Case::load(name, &[]).unwrap().warnings();
+            assert!(w.is_empty(), "{name}: {w:?}");
+        }
+        let w = Case::load("eel", &["boundary_layer.Re=1e6".into()])
+            .unwrap()
+            .warnings();
+        assert!(w[0].contains("boundary_layer.Re = 1000000"), "{w:?}");
+        let w = Case::load("wagner", &["body.N=20000".into()])
+            .unwrap()
+            .warnings();
+        assert!(w.iter().any(|w| w.contains("6.4 GB")), "{w:?}");
+        let w = Case::load("anguilliform-recoil", &["body.M_b=5".into()])
+            .unwrap()
+            .warnings();
+        assert!(w[0].contains("denser than lead"), "{w:?}");
     }
 
     #[test]

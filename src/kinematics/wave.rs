@@ -70,6 +70,19 @@ struct Lateral {
 }
 
 impl TravellingWave {
+    /// The largest lateral slope |dh_z/ds| over the body and all times (|dE/ds|, the
+    /// amplitude of h_s), and the arc length where it is. The inextensible midline needs it
+    /// below 1: dx/ds = sqrt(1 - h_s^2) (eq 3.4).
+    pub fn max_slope(&self) -> (f64, f64) {
+        const SAMPLES: usize = 2000;
+        (0..=SAMPLES)
+            .map(|i| {
+                let s = self.length * i as f64 / SAMPLES as f64;
+                (self.envelope.at(s).1.norm(), s)
+            })
+            .fold((0.0, 0.0), |m, x| if x.0 > m.0 { x } else { m })
+    }
+
     fn lateral(&self, s: f64, t: f64) -> Lateral {
         let (e, e_s) = self.envelope.at(s);
         let time = Complex::from_polar(1.0, -self.omega * t);
