@@ -725,7 +725,10 @@ impl Case {
         let (dt, steps) = self.timing()?;
         let (l, n, u) = (self.body.l, self.body.n as f64, self.speed());
         let panels = self.flow.model == FlowKind::Panels;
-        let omega = self.omega();
+        // A plate at zero incidence in a surging stream sheds no vorticity: its wake and step
+        // need no resolving.
+        let sheds = !self.is_steady() && !matches!(self.motion, Motion::Surge { .. });
+        let omega = self.omega().filter(|_| sheds);
         // The wake's wavelength 2 pi U / omega against the panel length l / N: a sheet of
         // vortices a panel apart cannot carry a wave shorter than two panels (error) and
         // carries one shorter than eight poorly (warning).
@@ -778,7 +781,7 @@ impl Case {
         // edge. Under a thousandth of a panel it sits on the edge and the pressure's
         // d(phi)/dt is round-off over dt (dt = 1e-300 gave C_L = 1e299); over ten panels a
         // step the wake is not resolved (errors); outside 0.02 to 2 doubtful (warning).
-        if panels && !self.is_steady() {
+        if panels && sheds {
             let ratio = u * dt / (l / n);
             let field = match (self.time.dt, self.time.steps_per_period) {
                 (_, Some(_)) => "time.steps_per_period",
