@@ -164,3 +164,173 @@ fn a_long_run_reserves_no_memory_up_front() {
     );
     assert!(kb < 3_000_000, "{kb} kB");
 }
+
+/// `--out /dev/full`: exit 1 with "No space left on device" (the earlier writer panicked,
+/// "self.writer should never be None", exit 101), and the device is still a device (the
+/// temporary-file writer renamed a regular file over /dev/full). /dev/null takes a run.
+#[test]
+fn a_full_device_stops_the_run_cleanly() {
+    use std::os::unix::fs::FileTypeExt;
+    let o = undulate(&[
+        "run",
+        "wagner",
+        "--set",
+        "time.t_end=1",
+        "--out",
+        "/dev/full",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("No space left on device"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for dev in ["/dev/full", "/dev/null"] {
+        let kind = std::fs::metadata(dev).unwrap().file_type();
+        assert!(kind.is_char_device(), "{dev} is no longer a device");
+    }
+    let o = undulate(&[
+        "run",
+        "wagner",
+        "--set",
+        "time.t_end=1",
+        "--out",
+        "/dev/null",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        std::fs::metadata("/dev/null")
+            .unwrap()
+            .file_type()
+            .is_char_device()
+    );
+}
+
+/// `--out` a symbolic link: the file it points to gets the recording, the link stays.
+#[test]
+fn a_link_as_out_keeps_the_link() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("real.mcap");
+    let link = dir.path().join("link.mcap");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let o = undulate(&[
+        "run",
+        "wagner",
+        "--set",
+        "time.t_end=0.5",
+        "--out",
+        link.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(loads_count(&target), 25);
+}
+
+/// A tmpfs of 2 MB mounted for the test (root only), unmounted on drop.
+struct SmallDisk(tempfile::TempDir);
+
+impl SmallDisk {
+    fn mount() -> Option<SmallDisk> {
+        let dir = tempfile::tempdir().ok()?;
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", "size=2m", "tmpfs"])
+            .arg(dir.path())
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then_some(SmallDisk(dir))
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(self.0.path()).status();
+    }
+}
+
+/// A disk that fills in the middle of a run: exit 1, "No space left on device", and the
+/// recording of the steps written so far kept readable at --out (the earlier writer said
+/// "recording so far kept" about a file without an index that no reader opened). Needs
+/// root for the small tmpfs; skipped otherwise.
+#[test]
+fn a_disk_that_fills_keeps_a_readable_recording() {
+    let Some(disk) = SmallDisk::mount() else {
+        eprintln!("SKIPPED: cannot mount a small tmpfs (needs root)");
+        return;
+    };
+    let out = disk.0.path().join("full.mcap");
+    let o = undulate(&[
+        "run",
+        "wagner",
+        "--set",
+        "time.t_end=100",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("{err}");
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("No space left on device") && err.contains("kept in"),
+        "{err}"
+    );
+    let n = loads_count(&out);
+    println!("a 2 MB disk kept {n} steps");
+    assert!(n > 100, "{n}");
+    let left: Vec<_> = std::fs::read_dir(disk.0.path())
+        .unwrap()
+        .flatten()
+        .collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+}
+
+/// Physically impossible inputs stop before the run with exit 2 and one line naming the
+/// field (saithe-2d with A = 0.15 "diverged at step 1"; dt = 1e-300 ran with exit 0).
+#[test]
+fn impossible_inputs_are_case_errors() {
+    for (case, set, field) in [
+        ("saithe-2d", "motion.A=0.15", "motion.A = 0.15"),
+        ("wagner", "time.dt=1e-300", "time.dt = 1e-300"),
+        ("pitch-heave", "motion.omega=1e12", "motion.omega = 1e12"),
+        (
+            "eel",
+            "boundary_layer.Re=1e-300",
+            "boundary_layer.Re = 1e-300",
+        ),
+        ("anguilliform-recoil", "body.M_b=1e300", "body.M_b = 1e300"),
+        ("wagner", "motion.U=[1.0]", "motion.U = [1.0]"),
+    ] {
+        let o = undulate(&["run", case, "--set", set, "--no-mcap"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{case} {set}: {err}");
+        assert!(err.contains(field), "{case} {set}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+}
+
+/// A run that needs over 2 GB says so before it starts (body.N = 20000 took 6.3 GB and no
+/// step in 100 s without a word).
+#[test]
+fn a_huge_run_says_what_it_needs_first() {
+    use std::io::{BufRead, BufReader};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_undulate"))
+        .args(["run", "wagner", "--set", "body.N=20000", "--no-mcap"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    println!("{line}");
+    assert!(
+        line.starts_with("warning: this run needs about 6.4 GB"),
+        "{line}"
+    );
+}

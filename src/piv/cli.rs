@@ -426,7 +426,8 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
     if !args.recording.exists() {
         return Err(input(format!("no such file: {}", args.recording.display())));
     }
-    let rec = Recording::open(&args.recording).map_err(|e| input(format!("{e:#}")))?;
+    // A damaged recording is exit 1 with the reader's own words, as for every command.
+    let rec = Recording::open(&args.recording)?;
     let (selector, wanted) = match (args.step, args.time, args.phase) {
         (Some(n), ..) => (StepSelector::Step(n), None),
         (_, Some(t), _) => (StepSelector::Time(t), Some(t)),
