@@ -72,7 +72,10 @@ impl Snapshot {
     /// The step of `rec` chosen by `which`, which must have `/body`, `/loads` and `/wake`.
     pub fn from_recording(rec: &Recording, which: StepSelector) -> anyhow::Result<Snapshot> {
         let case = Self::flow_case(rec)?;
-        let step = Self::choose(&Self::index(rec)?, which)?;
+        let step = Self::choose(
+            &Self::index(rec, matches!(which, StepSelector::Phase { .. }))?,
+            which,
+        )?;
         let mut found = None;
         Self::scan(
             rec,
@@ -207,28 +210,33 @@ impl Snapshot {
         })
     }
 
-    /// Steps of the recording with their times and the tail's lateral position.
-    fn index(rec: &Recording) -> anyhow::Result<Vec<StepIndex>> {
+    /// Steps of the recording with their times (from the messages' log times) and, when
+    /// `tail` is asked for (phase selection), the tail's lateral position, the only reason to
+    /// parse a whole `/body` message here.
+    fn index(rec: &Recording, tail: bool) -> anyhow::Result<Vec<StepIndex>> {
         #[derive(serde::Deserialize)]
-        struct Header {
-            step: u64,
-            t: f64,
-            #[serde(default)]
+        struct Lateral {
             z: Vec<f64>,
         }
         let mut index: Vec<StepIndex> = Vec::new();
         rec.for_each(|item| {
-            let Item::Message { topic, data, .. } = item else {
+            let Item::Message {
+                topic,
+                data,
+                log_time,
+                ..
+            } = item
+            else {
                 return Ok(());
             };
             if !matches!(topic, "/body" | "/loads" | "/wake") {
                 return Ok(());
             }
-            let h: Header = serde_json::from_slice(data)?;
-            if index.last().is_none_or(|s| s.step != h.step) {
+            let step = step_of(data)?;
+            if index.last().is_none_or(|s| s.step != step) {
                 index.push(StepIndex {
-                    step: h.step,
-                    t: h.t,
+                    step,
+                    t: log_time as f64 * 1e-9,
                     ..Default::default()
                 });
             }
@@ -236,7 +244,10 @@ impl Snapshot {
             match topic {
                 "/body" => {
                     entry.body = true;
-                    entry.tail_z = h.z.last().copied().unwrap_or(0.0);
+                    if tail {
+                        let z = serde_json::from_slice::<Lateral>(data)?.z;
+                        entry.tail_z = z.last().copied().unwrap_or(0.0);
+                    }
                 }
                 "/loads" => entry.loads = true,
                 _ => entry.wake = true,
@@ -292,10 +303,24 @@ impl Snapshot {
     }
 }
 
+/// The step number of a message: read off the start of undulate's own messages, which begin
+/// `{"step":N` (the field order of every message type), else by parsing the whole message.
 fn step_of(data: &[u8]) -> anyhow::Result<u64> {
     #[derive(serde::Deserialize)]
     struct StepOnly {
         step: u64,
+    }
+    const HEAD: &[u8] = b"{\"step\":";
+    if let Some(rest) = data.strip_prefix(HEAD) {
+        let digits = rest.iter().take_while(|b| b.is_ascii_digit()).count();
+        if digits > 0
+            && rest.get(digits).is_some_and(|&b| b == b',' || b == b'}')
+            && let Ok(n) = std::str::from_utf8(&rest[..digits])
+                .expect("ASCII digits")
+                .parse()
+        {
+            return Ok(n);
+        }
     }
     Ok(serde_json::from_slice::<StepOnly>(data)?.step)
 }
