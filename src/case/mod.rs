@@ -1109,43 +1109,9 @@ impl Case {
                 axis: b,
                 omega,
             }),
-            Motion::Waving {
-                a,
-                alpha,
-                b_amp,
-                beta,
-                b,
-                k,
-                omega,
-                xi,
-                ..
-            } => Box::new(TravellingWave {
-                length: l,
-                omega,
-                envelope: Envelope::Analytic {
-                    a,
-                    alpha,
-                    b_amp,
-                    beta,
-                    b,
-                    k,
-                    xi,
-                },
-            }),
-            Motion::WavingTable {
-                omega,
-                ref s,
-                ref amplitude,
-                ref phase,
-                ..
-            } => Box::new(TravellingWave {
-                length: l,
-                omega,
-                envelope: Envelope::Table {
-                    amplitude: Spline::new(s, amplitude).expect("validated"),
-                    phase: Spline::new(s, phase).expect("validated"),
-                },
-            }),
+            Motion::Waving { .. } | Motion::WavingTable { .. } => {
+                Box::new(self.midline_wave().expect("validated"))
+            }
             Motion::Surge {
                 speed,
                 amplitude,

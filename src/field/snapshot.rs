@@ -62,20 +62,25 @@ impl Snapshot {
     /// The case a recording was made with (its `case` metadata).
     pub fn case_of(rec: &Recording) -> anyhow::Result<Case> {
         let meta = rec.metadata()?;
-        let toml = meta
-            .get("case")
-            .and_then(|m| m.get("toml"))
-            .context("the recording has no `case` metadata (not written by undulate run)")?;
+        Self::case_from(
+            meta.get("case")
+                .and_then(|m| m.get("toml"))
+                .map(String::as_str),
+        )
+    }
+
+    /// The case from the text of its `case` metadata record.
+    fn case_from(toml: Option<&str>) -> anyhow::Result<Case> {
+        let toml =
+            toml.context("the recording has no `case` metadata (not written by undulate run)")?;
         Ok(Case::parse(toml, &[])?)
     }
 
     /// The step of `rec` chosen by `which`, which must have `/body`, `/loads` and `/wake`.
     pub fn from_recording(rec: &Recording, which: StepSelector) -> anyhow::Result<Snapshot> {
-        let case = Self::flow_case(rec)?;
-        let step = Self::choose(
-            &Self::index(rec, matches!(which, StepSelector::Phase { .. }))?,
-            which,
-        )?;
+        let (index, toml) = Self::index(rec, matches!(which, StepSelector::Phase { .. }))?;
+        let case = Self::flow_case(Self::case_from(toml.as_deref())?)?;
+        let step = Self::choose(&index, which)?;
         let mut found = None;
         Self::scan(
             rec,
@@ -90,18 +95,17 @@ impl Snapshot {
     }
 
     /// Calls `f` with every step of `rec` that has `/body`, `/loads` and `/wake`, in order,
-    /// reading the file once.
+    /// reading the messages once.
     pub fn each(
         rec: &Recording,
         f: impl FnMut(Snapshot) -> anyhow::Result<()>,
     ) -> anyhow::Result<()> {
-        let case = Self::flow_case(rec)?;
+        let case = Self::flow_case(Self::case_of(rec)?)?;
         Self::scan(rec, &case, |_| true, f)
     }
 
     /// The case of a recording whose model has a flow field.
-    fn flow_case(rec: &Recording) -> anyhow::Result<Case> {
-        let case = Self::case_of(rec)?;
+    fn flow_case(case: Case) -> anyhow::Result<Case> {
         if case.flow.model != FlowKind::Panels {
             bail!(
                 "the {:?} model has no vortex wake: its recordings hold no flow field",
@@ -213,12 +217,14 @@ impl Snapshot {
     /// Steps of the recording with their times (from the messages' log times) and, when
     /// `tail` is asked for (phase selection), the tail's lateral position, the only reason to
     /// parse a whole `/body` message here.
-    fn index(rec: &Recording, tail: bool) -> anyhow::Result<Vec<StepIndex>> {
+    /// The `case` metadata's text is picked up on the same walk.
+    fn index(rec: &Recording, tail: bool) -> anyhow::Result<(Vec<StepIndex>, Option<String>)> {
         #[derive(serde::Deserialize)]
         struct Lateral {
             z: Vec<f64>,
         }
         let mut index: Vec<StepIndex> = Vec::new();
+        let mut toml = None;
         rec.for_each(|item| {
             let Item::Message {
                 topic,
@@ -227,6 +233,9 @@ impl Snapshot {
                 ..
             } = item
             else {
+                if let Item::Metadata("case", meta) = item {
+                    toml = meta.get("toml").cloned();
+                }
                 return Ok(());
             };
             if !matches!(topic, "/body" | "/loads" | "/wake") {
@@ -254,7 +263,7 @@ impl Snapshot {
             }
             Ok(())
         })?;
-        Ok(index)
+        Ok((index, toml))
     }
 
     /// The recorded step `which` names (spec 3.5: nearest step in time; phase from the

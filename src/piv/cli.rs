@@ -471,19 +471,9 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
     }
     let written = super::report::write_all(&c, &args.recording, &out)?;
     log_rerun(&c, &args)?;
-    let m = &c.metrics;
     Ok(format!(
-        "step {} (t = {}), {} nodes compared: RI = {:.4}, NRMSE = {:.4}, MSI = {:.4}, WRI = {:.4}; vortices PIV {} / model {}, matched {}\nwrote {} files to {}\n",
-        c.step,
-        c.t,
-        m.n,
-        m.ri,
-        m.nrmse,
-        m.msi,
-        m.wri,
-        c.vortices_measured.len(),
-        c.vortices_simulated.len(),
-        c.matching.pairs.len(),
+        "{}\nwrote {} files to {}\n",
+        super::report::caption(&c),
         written.len(),
         out.display()
     ))

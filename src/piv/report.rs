@@ -378,8 +378,9 @@ impl FigureData {
     }
 }
 
-/// The line under the figure: step, time and the headline metrics.
-fn caption(c: &Comparison) -> String {
+/// The line under the figure (and `piv compare`'s summary): step, time and the headline
+/// metrics.
+pub fn caption(c: &Comparison) -> String {
     let m = &c.metrics;
     format!(
         "step {} (t = {:.4}), {} nodes: RI = {:.3}, NRMSE = {:.3}, MSI = {:.3}; vortices PIV {} / model {} / matched {}",
