@@ -28,36 +28,26 @@ impl Kernel {
     /// 2.89-2.90): q = (dz, -dx) f(r) / 2 pi.
     #[inline]
     pub fn unit_velocity(&self, target: Vec2, source: Vec2) -> Vec2 {
-        let (dx, dz) = (target.x - source.x, target.y - source.y);
-        let r2 = dx * dx + dz * dz;
-        let rc2 = self.radius * self.radius;
-        let f = match self.model {
-            CoreModel::Rankine => 1.0 / r2.max(rc2),
-            CoreModel::Scully => 1.0 / (r2 + rc2),
-            CoreModel::ChorinBernard => {
+        self.velocity(target, &[source], &[1.0])
+    }
+
+    /// Velocity induced at `target` by vortices of strengths `gamma` at `sources`. The core
+    /// model is chosen once, outside the loop over sources, so that the loop has no branch
+    /// and vectorises: the roll-up spends nearly all its time here.
+    #[inline]
+    pub fn velocity(&self, target: Vec2, sources: &[Vec2], gamma: &[f64]) -> Vec2 {
+        let (rc, rc2) = (self.radius, self.radius * self.radius);
+        match self.model {
+            CoreModel::Rankine => sum_over(target, sources, gamma, |r2| 1.0 / r2.max(rc2)),
+            CoreModel::Scully => sum_over(target, sources, gamma, |r2| 1.0 / (r2 + rc2)),
+            CoreModel::ChorinBernard => sum_over(target, sources, gamma, |r2| {
                 if r2 >= rc2 {
                     1.0 / r2
                 } else {
-                    1.0 / (r2.sqrt() * self.radius)
+                    1.0 / (r2.sqrt() * rc)
                 }
-            }
-        };
-        // A vortex induces nothing on itself (and a zero core would divide by zero).
-        if !f.is_finite() {
-            return Vec2::zeros();
+            }),
         }
-        Vec2::new(dz, -dx) * (f / (2.0 * PI))
-    }
-
-    /// Velocity induced at `target` by vortices of strengths `gamma` at `sources`.
-    #[inline]
-    pub fn velocity(&self, target: Vec2, sources: &[Vec2], gamma: &[f64]) -> Vec2 {
-        sources
-            .iter()
-            .zip(gamma)
-            .fold(Vec2::zeros(), |acc, (&p, &g)| {
-                acc + g * self.unit_velocity(target, p)
-            })
     }
 
     /// Velocities induced at every target by a set of vortices, in parallel when it pays.
@@ -76,6 +66,22 @@ impl Kernel {
                 .collect()
         }
     }
+}
+
+/// Sum of gamma_k (dz, -dx) f(r^2) / 2 pi over the sources, f the core model's 1/r^2 law,
+/// in the order and with the roundings of a term-by-term sum. A vortex induces nothing on
+/// itself (r = 0, where a zero core would divide by zero).
+#[inline(always)]
+fn sum_over(target: Vec2, sources: &[Vec2], gamma: &[f64], f: impl Fn(f64) -> f64) -> Vec2 {
+    let (mut u, mut w) = (0.0, 0.0);
+    for (p, &g) in sources.iter().zip(gamma) {
+        let (dx, dz) = (target.x - p.x, target.y - p.y);
+        let r2 = dx * dx + dz * dz;
+        let c = if r2 > 0.0 { f(r2) / (2.0 * PI) } else { 0.0 };
+        u += g * (dz * c);
+        w += g * (-dx * c);
+    }
+    Vec2::new(u, w)
 }
 
 #[cfg(test)]
