@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 use undulate::case::{BUILTIN, Case, CaseError};
 use undulate::field::output::Field;
 use undulate::field::{FrameKind, GridSpec, Sampling, Snapshot, StepSelector};
@@ -15,7 +15,7 @@ use undulate::piv::cli::{InputError, PivCommand};
 use undulate::record::mcap_sink::{McapSink, WriteFailed};
 use undulate::record::reader::{Recording, export_csv};
 use undulate::record::{Sink, topics};
-use undulate::sim::{Checkpoint, RunOutcome, Simulation};
+use undulate::sim::{Checkpoint, Checkpoints, RunOutcome, Simulation};
 
 /// println! that ends the program quietly when stdout is a closed pipe (`undulate bench | head`)
 /// instead of panicking; everything printed this way comes after the recording is closed.
@@ -206,16 +206,27 @@ impl RerunArgs {
                 .then_some(Target::Spawn)
                 .into_iter()
                 .chain(self.rerun_connect.clone().map(Target::Connect));
+            use undulate::record::detached::{Detached, WhenFull};
+            // A viewer may fall behind and lose steps, never hold the run; a file gets every
+            // step. Both run on threads of their own.
             for target in live {
                 match RerunSink::new(&target, case_name) {
-                    Ok(s) => out.push(Box::new(s)),
+                    Ok(s) => out.push(Box::new(Detached::new(
+                        "the Rerun viewer",
+                        Box::new(s),
+                        WhenFull::Drop,
+                        Duration::from_secs(8),
+                    )?)),
                     Err(e) => eprintln!("warning: {e:#}; running without the viewer"),
                 }
             }
             if let Some(path) = &self.rrd {
-                out.push(Box::new(RerunSink::new(
-                    &Target::Save(path.clone()),
-                    case_name,
+                let file = RerunSink::new(&Target::Save(path.clone()), case_name)?;
+                out.push(Box::new(Detached::new(
+                    &format!("the Rerun file {}", path.display()),
+                    Box::new(file),
+                    WhenFull::Wait,
+                    Duration::from_secs(120),
                 )?));
             }
             Ok(out)
@@ -558,7 +569,7 @@ fn not_an_input(flag: &str, out: &Path, inputs: &[PathBuf]) -> anyhow::Result<()
     }
 }
 
-fn run(mut sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<ExitCode> {
+fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<ExitCode> {
     let (out, no_mcap) = (&opts.out, opts.no_mcap);
     let case = sim.case.clone();
     if opts.checkpoint_every == Some(0) {
@@ -594,7 +605,8 @@ fn run(mut sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<
     let mut history: Vec<Summary> = Vec::new();
     // The bending moment over the last period, for its wave speed.
     let period = case.midline().period();
-    let period_steps = period.map_or(0, |p| (p / sim.dt).round() as usize);
+    let dt = sim.dt;
+    let period_steps = period.map_or(0, |p| (p / dt).round() as usize);
     let mut moments: std::collections::VecDeque<(f64, Vec<f64>)> = Default::default();
     let mut moment_s: Vec<f64> = Vec::new();
     let started = Instant::now();
@@ -632,10 +644,10 @@ fn run(mut sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<
             bar.inc(1);
             bar.set_message(format!("{:.3}", rec.t()));
         },
-        |sim| match opts.checkpoint_every {
-            Some(n) if sim.step() % n == 0 => sim.write_checkpoint(&checkpoint),
-            _ => Ok(()),
-        },
+        opts.checkpoint_every.map(|every| Checkpoints {
+            every,
+            path: checkpoint.clone(),
+        }),
         &stop,
     );
     bar.finish_and_clear();
@@ -651,11 +663,18 @@ fn run(mut sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<
             }
         })?,
     };
+    if history.is_empty() && matches!(outcome, RunOutcome::Interrupted { .. }) {
+        eprintln!(
+            "interrupted before the first step was done ({:.2} s); the recording holds no step",
+            started.elapsed().as_secs_f64()
+        );
+        return Ok(ExitCode::from(130));
+    }
 
     let per = case
         .midline()
         .period()
-        .map(|p| (p / sim.dt).round() as usize)
+        .map(|p| (p / dt).round() as usize)
         .filter(|&n| n > 0 && n <= history.len());
     let window = &history[history.len() - per.unwrap_or(history.len())..];
     let mean =
@@ -866,7 +885,7 @@ struct Summary {
 
 /// Wall time of every step of a run into `sinks`, and whether recoil was active.
 fn timed_run(case: &Case, mut sinks: Vec<Box<dyn Sink>>) -> anyhow::Result<Vec<(f64, bool, u64)>> {
-    let mut sim = Simulation::new(case).map_err(UsageError::from)?;
+    let sim = Simulation::new(case).map_err(UsageError::from)?;
     let mut out = Vec::new();
     let mut last = Instant::now();
     sim.run(
@@ -880,8 +899,8 @@ fn timed_run(case: &Case, mut sinks: Vec<Box<dyn Sink>>) -> anyhow::Result<Vec<(
             ));
             last = now;
         },
-        |_| Ok(()),
-        &AtomicBool::new(false),
+        None,
+        &Arc::new(AtomicBool::new(false)),
     )?;
     Ok(out)
 }

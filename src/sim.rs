@@ -13,9 +13,14 @@ use crate::flow::panels::PanelModel;
 use crate::flow::{FlowModel, Impulse, RateHistory, Trial};
 use crate::kinematics::Frame;
 use crate::recoil::{RecoilError, RecoilProblem, Solved, StepFailure, TrialFrame};
+use crate::record::Due;
 use crate::record::{Body as BodyMsg, Loads, Recoil, Schedule, Sink, StepRecord, messages};
 use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, sync_channel};
+use std::time::Duration;
 
 /// A run that stopped: a non-finite value, or a recoil that did not converge.
 #[derive(Debug, thiserror::Error)]
@@ -422,7 +427,7 @@ pub struct Simulation {
     pub dt: f64,
     pub steps: u64,
     pub schedule: Schedule,
-    runner: Box<dyn Stepper>,
+    runner: Box<dyn Stepper + Send>,
 }
 
 /// A checkpoint: the resolved case and the whole state after `step`.
@@ -440,7 +445,7 @@ impl Simulation {
     pub fn new(case: &Case) -> Result<Self, CaseError> {
         case.validate()?;
         let (dt, steps) = case.timing()?;
-        let runner: Box<dyn Stepper> = match case.flow.model {
+        let runner: Box<dyn Stepper + Send> = match case.flow.model {
             FlowKind::Panels => Box::new(Runner::new(case, dt, PanelModel::new(case, dt))),
             FlowKind::ElongatedBody => {
                 Box::new(Runner::new(case, dt, ElongatedBody::new(case, dt)?))
@@ -463,6 +468,7 @@ impl Simulation {
     /// Advances one step and returns its record; a record with a non-finite number in any
     /// field stops the run (exit 1) before anything is written.
     pub fn advance(&mut self) -> Result<StepRecord, Divergence> {
+        stall_for_test(self.step() + 1);
         let mut rec = self.runner.advance()?;
         inject_test_fault(&mut rec);
         if let Some(field) = rec.first_non_finite() {
@@ -521,36 +527,144 @@ impl Simulation {
         self.runner.trial_loads()
     }
 
-    /// Runs the remaining steps into the sinks, each topic on its schedule. `on_step` sees
-    /// every record (progress, summaries); `after_step` runs once the sinks have it (e.g.
-    /// checkpoints); `stop` ends the run early (Ctrl-C). Sinks are finished whatever happens.
+    /// Runs the remaining steps into the sinks, each topic on its schedule. The solver runs
+    /// on a thread of its own, one step ahead of the sinks; `on_step` sees every record as
+    /// the sinks take it (progress, summaries). A checkpoint is written once the sinks hold
+    /// its step. `stop` (Ctrl-C, SIGTERM, SIGHUP) ends the run within [`STOP_POLL`] even in
+    /// the middle of a long step: every finished step is recorded, the step in progress is
+    /// abandoned. Sinks are finished whatever happens.
     pub fn run(
-        &mut self,
+        self,
         sinks: &mut [Box<dyn Sink>],
         mut on_step: impl FnMut(&StepRecord),
-        mut after_step: impl FnMut(&Simulation) -> anyhow::Result<()>,
-        stop: &AtomicBool,
+        checkpoints: Option<Checkpoints>,
+        stop: &Arc<AtomicBool>,
     ) -> anyhow::Result<RunOutcome> {
-        let result = (|| {
-            while self.step() < self.steps {
-                if stop.load(Ordering::Relaxed) {
-                    return Ok(RunOutcome::Interrupted { steps: self.step() });
-                }
-                let rec = self.advance()?;
-                let due = self.schedule.due(rec.step());
-                for s in sinks.iter_mut() {
-                    s.record(&rec, &due)?;
-                }
-                on_step(&rec);
-                after_step(self)?;
+        let (records, solver) = self.spawn_solver(checkpoints, stop.clone())?;
+        let mut reached = None;
+        let mut take = |m: FromSolver| -> anyhow::Result<()> {
+            let (rec, due, wants_ack) = match m {
+                FromSolver::Step(rec, due, ack) => (rec, due, ack),
+                FromSolver::Failed(e) => return Err(e),
+            };
+            for s in sinks.iter_mut() {
+                s.record(&rec, &due)?;
             }
-            Ok(RunOutcome::Completed { steps: self.step() })
-        })();
+            on_step(&rec);
+            reached = Some(rec.step());
+            if let Some(ack) = wants_ack {
+                let _ = ack.send(());
+            }
+            Ok(())
+        };
+        let result = loop {
+            if stop.load(Ordering::Relaxed) {
+                // Nothing finished is lost: take what the solver has already sent.
+                break records
+                    .try_iter()
+                    .try_for_each(&mut take)
+                    .map(|_| Stopped::Interrupted);
+            }
+            match records.recv_timeout(STOP_POLL) {
+                Ok(m) => {
+                    if let Err(e) = take(m) {
+                        break Err(e);
+                    }
+                }
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => break Ok(Stopped::SolverDone),
+            }
+        };
         for s in sinks.iter_mut() {
             s.finish()?;
         }
-        result
+        let steps = reached.unwrap_or(solver.first_step);
+        match result? {
+            Stopped::Interrupted => Ok(RunOutcome::Interrupted { steps }),
+            Stopped::SolverDone => {
+                if let Err(panic) = solver.thread.join() {
+                    std::panic::resume_unwind(panic);
+                }
+                Ok(if stop.load(Ordering::Relaxed) {
+                    RunOutcome::Interrupted { steps }
+                } else {
+                    RunOutcome::Completed { steps }
+                })
+            }
+        }
     }
+
+    /// The solver's thread: steps until the end, a failure or `stop`, sending each record.
+    fn spawn_solver(
+        mut self,
+        checkpoints: Option<Checkpoints>,
+        stop: Arc<AtomicBool>,
+    ) -> anyhow::Result<(Receiver<FromSolver>, Solver)> {
+        // One step in flight and one waiting: memory stays flat, the sinks overlap the solver.
+        let (send, records) = sync_channel(1);
+        let first_step = self.step();
+        let thread = std::thread::Builder::new()
+            .name("solver".into())
+            .spawn(move || {
+                while self.step() < self.steps && !stop.load(Ordering::Relaxed) {
+                    let rec = match self.advance() {
+                        Ok(rec) => rec,
+                        Err(e) => {
+                            let _ = send.send(FromSolver::Failed(e.into()));
+                            return;
+                        }
+                    };
+                    let due = self.schedule.due(rec.step());
+                    let checkpoint = checkpoints.as_ref().filter(|c| rec.step() % c.every == 0);
+                    let (ack, held) = std::sync::mpsc::channel();
+                    let wants_ack = checkpoint.is_some().then_some(ack);
+                    if send
+                        .send(FromSolver::Step(Box::new(rec), due, wants_ack))
+                        .is_err()
+                    {
+                        return;
+                    }
+                    if let Some(c) = checkpoint {
+                        // The checkpoint follows the recording: wait until the sinks hold it.
+                        if held.recv().is_err() {
+                            return;
+                        }
+                        if let Err(e) = self.write_checkpoint(&c.path) {
+                            let _ = send.send(FromSolver::Failed(e));
+                            return;
+                        }
+                    }
+                }
+            })?;
+        Ok((records, Solver { thread, first_step }))
+    }
+}
+
+/// How often a run looks at its stop flag while a step is being computed.
+pub const STOP_POLL: Duration = Duration::from_millis(50);
+
+/// Checkpoints of a run: every `every` steps, to `path` (replaced atomically).
+#[derive(Clone, Debug)]
+pub struct Checkpoints {
+    pub every: u64,
+    pub path: PathBuf,
+}
+
+/// What the solver's thread sends: a step (with a channel to say when the sinks hold it, if
+/// a checkpoint waits for that), or why it stopped.
+enum FromSolver {
+    Step(Box<StepRecord>, Due, Option<Sender<()>>),
+    Failed(anyhow::Error),
+}
+
+struct Solver {
+    thread: std::thread::JoinHandle<()>,
+    first_step: u64,
+}
+
+enum Stopped {
+    Interrupted,
+    SolverDone,
 }
 
 /// Test hook: `UNDULATE_TEST_NAN_AT_STEP=N` puts a NaN into `/loads.ct` at step N, to show
@@ -560,6 +674,17 @@ fn inject_test_fault(rec: &mut StepRecord) {
         && v.parse() == Ok(rec.step())
     {
         rec.loads.ct = f64::NAN;
+    }
+}
+
+/// Test hook: `UNDULATE_TEST_STALL_AT_STEP=N` makes step N take ten minutes, a stand-in for
+/// a huge step (`body.N = 20000` takes minutes a step), to show that a stop request does not
+/// wait for it.
+fn stall_for_test(step: u64) {
+    if let Ok(v) = std::env::var("UNDULATE_TEST_STALL_AT_STEP")
+        && v.parse() == Ok(step)
+    {
+        std::thread::sleep(Duration::from_secs(600));
     }
 }
 

@@ -334,3 +334,86 @@ fn a_huge_run_says_what_it_needs_first() {
         "{line}"
     );
 }
+
+/// Waits for `child` at most `limit`; its exit status and the time it took.
+fn exit_within(
+    child: &mut std::process::Child,
+    limit: Duration,
+) -> (std::process::ExitStatus, f64) {
+    let started = Instant::now();
+    loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            return (s, started.elapsed().as_secs_f64());
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            panic!("still running {limit:?} after being asked to stop");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// A stop request is honoured within a second even in the middle of a step that would take
+/// ten minutes (the earlier code waited for the step: a SIGTERM to a `body.N = 20000` run sat
+/// out its 168 s step): exit 130, and every step finished before it is in the recording.
+#[test]
+fn a_stop_request_does_not_wait_for_a_long_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("stalled.mcap");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_undulate"))
+        .args(["run", "wagner", "--out"])
+        .arg(&out)
+        .env("UNDULATE_TEST_STALL_AT_STEP", "40")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // 39 steps of wagner take well under a second; then step 40 stalls.
+    std::thread::sleep(Duration::from_millis(2500));
+    assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+    let sent = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let (status, took) = exit_within(&mut child, Duration::from_secs(30));
+    println!("SIGTERM inside a stalled step: exit {status} after {took:.3} s");
+    assert_eq!(status.code(), Some(130));
+    assert!(took < 1.0, "the stop took {took:.3} s");
+    assert_eq!(loads_count(&out), 39, "every finished step is recorded");
+}
+
+/// A viewer that accepts the connection and never answers costs a warning, not the run: the
+/// run ends, its MCAP whole (the earlier code never exited, stuck in the Rerun SDK's
+/// shutdown).
+#[cfg(feature = "rerun")]
+#[test]
+fn a_silent_viewer_cannot_hold_the_run() {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    // Accept every connection and never read or write.
+    std::thread::spawn(move || {
+        let held: Vec<_> = listener.incoming().collect();
+        drop(held);
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("silent.mcap");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_undulate"))
+        .args(["run", "pitch-heave", "--out"])
+        .arg(&out)
+        .args([
+            "--rerun-connect",
+            &format!("rerun+http://127.0.0.1:{port}/proxy"),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (status, took) = exit_within(&mut child, Duration::from_secs(120));
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    println!("silent viewer: exit {status} after {took:.1} s; stderr:\n{err}");
+    assert!(status.success());
+    assert!(err.contains("warning"), "{err}");
+    assert_eq!(loads_count(&out), 800);
+}

@@ -276,7 +276,7 @@ impl Sink for RerunSink {
     }
 
     fn finish(&mut self) -> anyhow::Result<()> {
-        if let Err(e) = self.rec.flush_with_timeout(Duration::from_secs(10)) {
+        if let Err(e) = self.rec.flush_with_timeout(Duration::from_secs(5)) {
             eprintln!("warning: Rerun stream not fully flushed: {e}");
         }
         Ok(())
