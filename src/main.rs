@@ -610,6 +610,8 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
     let mut moments: std::collections::VecDeque<(f64, Vec<f64>)> = Default::default();
     let mut moment_s: Vec<f64> = Vec::new();
     let started = Instant::now();
+    // The run's time ends with its last step; closing the sinks comes after.
+    let mut last_step_at = started;
     let outcome = sim.run(
         &mut sinks,
         |rec| {
@@ -641,6 +643,7 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
                 }
                 moment_s.clone_from(&b.s);
             }
+            last_step_at = Instant::now();
             bar.inc(1);
             bar.set_message(format!("{:.3}", rec.t()));
         },
@@ -651,7 +654,7 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
         &stop,
     );
     bar.finish_and_clear();
-    let wall = started.elapsed().as_secs_f64();
+    let wall = (last_step_at - started).as_secs_f64();
     let outcome = match outcome {
         // The recording could not be kept: the error says so, and where what was written is.
         Err(e) if e.downcast_ref::<WriteFailed>().is_some() => return Err(e),
