@@ -108,6 +108,29 @@ fn run_writes_a_recording_that_reads_back() {
     assert_eq!(o.status.code(), Some(2));
 }
 
+/// Two runs of one case write the same bytes, and the file still verifies (summary CRC). The
+/// mcap writer lists the summary's schemas and channels in a per-process hash order: before
+/// they were sorted, two such files differed in their last kilobyte.
+#[test]
+fn two_identical_runs_write_identical_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let files: Vec<Vec<u8>> = ["a.mcap", "b.mcap"]
+        .iter()
+        .map(|name| {
+            let out = dir.path().join(name);
+            assert!(short_wagner(&out).status.success());
+            Recording::open(&out).unwrap().topics().unwrap();
+            std::fs::read(&out).unwrap()
+        })
+        .collect();
+    let differ = files[0].iter().zip(&files[1]).position(|(a, b)| a != b);
+    assert_eq!(
+        (files[0].len(), differ),
+        (files[1].len(), None),
+        "the recordings differ (length, first differing byte)"
+    );
+}
+
 /// The report of tests/python/read_mcap.py on a recording.
 fn python_report(path: &Path) -> serde_json::Value {
     let o = Command::new("python3")

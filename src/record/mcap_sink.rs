@@ -217,10 +217,18 @@ impl McapFile {
             .into_inner()
             .into_inner()
             .map_err(|e| e.into_error())
-            .and_then(|file| match self.partial {
-                // A device or pipe has nothing to sync (/dev/null refuses).
+            .and_then(|file| match &self.partial {
+                // A device or pipe has nothing to sync (/dev/null refuses) nor to sort.
                 None => Ok(()),
-                Some(_) => file.sync_all(),
+                Some(partial) => {
+                    drop(file);
+                    let mut file = std::fs::OpenOptions::new()
+                        .read(true)
+                        .write(true)
+                        .open(partial)?;
+                    super::canonical::sort_summary(&mut file)?;
+                    file.sync_all()
+                }
             });
         if let Err(e) = closed {
             self.failed = Some(format!("writing {}: {e}", self.path.display()));

@@ -1,6 +1,7 @@
 //! Step records and their sinks: the typed messages of the recording contract (DESIGN.md),
 //! the MCAP writer, the Rerun sink, reading recordings back and replaying them.
 
+pub mod canonical;
 pub mod detached;
 pub mod mcap_sink;
 pub mod messages;
