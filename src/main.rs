@@ -114,13 +114,28 @@ enum Command {
         #[command(flatten)]
         when: WhenArgs,
         /// Grid in the chosen frame: x0:x1:dx,z0:z1:dz (body lengths).
-        #[arg(long, allow_hyphen_values = true)]
-        grid: GridSpec,
+        #[arg(
+            long,
+            allow_hyphen_values = true,
+            required_unless_present = "like",
+            conflicts_with = "like"
+        )]
+        grid: Option<GridSpec>,
+        /// Sample on this PIV file's grid instead, placed by the mapping flags of `piv
+        /// compare` (--length --speed --flow --direction --mirror --origin --at, reading flags
+        /// such as --y-down --px-size), and write the field in the PIV's coordinates and
+        /// units: x, y in m (y up), u, v in m/s as the PIV measures them, omega in 1/s.
+        #[arg(long, value_name = "PIVFILE")]
+        like: Option<PathBuf>,
+        #[command(flatten)]
+        like_read: undulate::piv::cli::ReadArgs,
+        #[command(flatten)]
+        like_map: undulate::piv::cli::MapArgs,
         /// Frame of positions and velocities.
         #[arg(long, value_enum, default_value = "lab")]
         frame: FrameKind,
         /// Average over a PIV interrogation window of full width W (or WX,WZ) [default: twice
-        /// the grid spacing, 50 % overlap].
+        /// the grid spacing, 50 % overlap]; with --like, W in m.
         #[arg(long, value_name = "W[,WZ]", conflicts_with = "eval_core")]
         window: Option<String>,
         /// Sample at the nodes instead: `solver` (the solver's kernel) or `lamb-oseen:R` (a
@@ -388,6 +403,9 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             recording,
             when,
             grid,
+            like,
+            like_read,
+            like_map,
             frame,
             window,
             eval_core,
@@ -395,23 +413,50 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             out,
         } => {
             if let Some(out) = &out {
-                not_an_input("--out", out, std::slice::from_ref(&recording))?;
+                let mut inputs = vec![recording.clone()];
+                inputs.extend(like.clone());
+                not_an_input("--out", out, &inputs)?;
             }
+            if like.is_some() && (frame != FrameKind::Lab || eval_core.is_some()) {
+                return Err(UsageError(
+                    "--like: the field is given as the PIV measures it (window-averaged, PIV axes); --frame and --eval-core do not apply".into(),
+                )
+                .into());
+            }
+            let like_window = match (&like, &window) {
+                (Some(_), Some(w)) => Some(w.parse::<f64>().map_err(|_| {
+                    UsageError(format!("--window {w}: with --like, one width in m"))
+                })?),
+                _ => None,
+            };
             let rec = open_recording(&recording)?;
             let snap = Snapshot::from_recording(&rec, when.selector())
                 .and_then(|s| s.check_frame(frame).map(|()| s))
                 .map_err(|e| UsageError(format!("{}: {e:#}", recording.display())))?;
-            let sampling = match (window, eval_core) {
-                (Some(w), _) => format!("window:{w}")
-                    .parse()
-                    .map_err(|e| UsageError(format!("--window: {e}")))?,
-                (None, Some(core)) => core,
-                (None, None) => Sampling::Window {
-                    wx: 2.0 * (grid.x[1] - grid.x[0]),
-                    wz: 2.0 * (grid.z[1] - grid.z[0]),
-                },
+            let field = match (&like, grid) {
+                (Some(piv), _) => undulate::piv::cli::field_like(
+                    &snap,
+                    piv,
+                    &like_read,
+                    &like_map,
+                    like_window,
+                    body_margin,
+                )?,
+                (None, Some(grid)) => {
+                    let sampling = match (window, eval_core) {
+                        (Some(w), _) => format!("window:{w}")
+                            .parse()
+                            .map_err(|e| UsageError(format!("--window: {e}")))?,
+                        (None, Some(core)) => core,
+                        (None, None) => Sampling::Window {
+                            wx: 2.0 * (grid.x[1] - grid.x[0]),
+                            wz: 2.0 * (grid.z[1] - grid.z[0]),
+                        },
+                    };
+                    Field::sample(&snap, &grid.x, &grid.z, frame, sampling, body_margin)
+                }
+                (None, None) => unreachable!("clap requires --grid or --like"),
             };
-            let field = Field::sample(&snap, &grid.x, &grid.z, frame, sampling, body_margin);
             match out {
                 Some(path) if path.extension().is_some_and(|e| e == "mcap") => {
                     field.write_mcap(&path, &recording.display().to_string())?;

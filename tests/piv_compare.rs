@@ -491,3 +491,211 @@ fn outputs_and_errors() {
         }
     }
 }
+
+/// Runs undulate, which must succeed; returns its standard output.
+fn run_ok(args: &[&str]) -> String {
+    let o = undulate(args);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
+/// The mapping flags of the synthetic PIV (fish facing +x, mirrored, flume).
+fn mapping_flags(at: [f64; 2]) -> Vec<String> {
+    [
+        "--length",
+        "0.1",
+        "--speed",
+        "0.2",
+        "--flow",
+        "flume",
+        "--direction",
+        "+x",
+        "--mirror",
+        "--at",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([format!("{},{}", at[0], at[1])])
+    .collect()
+}
+
+/// `field --like` samples the model on a PIV file's grid through the compare mapping and
+/// gives it in the PIV's units: on the noise-free synthetic PIV it reproduces the file.
+/// `--fit-offset` finds a known error of `--at` within a grid spacing and leaves the
+/// headline metrics alone; `--median-test` catches planted outliers.
+#[test]
+fn field_like_fit_offset_and_median_test() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("ph.mcap");
+    run_ok(&[
+        "run",
+        "pitch-heave",
+        "--set",
+        "time.periods=1",
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    let snap =
+        Snapshot::from_recording(&Recording::open(&rec).unwrap(), StepSelector::Step(120)).unwrap();
+    let clean = synthetic_piv(&snap, None, false);
+    let file = dir.path().join("clean.txt");
+    write_pivlab(&clean, &file);
+    let like = dir.path().join("like.csv");
+    let mut args: Vec<String> = ["field", rec.to_str().unwrap(), "--step", "120", "--like"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    args.push(file.to_str().unwrap().into());
+    args.extend(mapping_flags(AT));
+    args.extend(["--body-margin".into(), "0".into()]);
+    args.extend(["--out".into(), like.to_str().unwrap().into()]);
+    run_ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    // The file as undulate reads it (y up): the model must give back its vectors.
+    let read = undulate::piv::read(&file, &Default::default()).unwrap();
+    let text = std::fs::read_to_string(&like).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("x,y,u,v,omega,valid"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), read.u.len());
+    let max = read.u.iter().map(|u| u.abs()).fold(0.0, f64::max);
+    let mut worst = 0.0f64;
+    for (k, r) in rows.iter().enumerate() {
+        let (ix, iy) = (k % read.nx(), k / read.nx());
+        assert_eq!((r[0], r[1]), (read.x[ix], read.y[iy]));
+        if r[5] == 0.0 {
+            // Only a node on the body itself (the nose, at --at) is outside a zero margin.
+            assert_eq!((r[0], r[1]), (AT[0], AT[1]));
+            continue;
+        }
+        worst = worst
+            .max((r[2] - read.u[k]).abs())
+            .max((r[3] - read.v[k]).abs());
+    }
+    eprintln!("field --like: max |model - file| = {worst:e} m/s (max |u| {max})");
+    assert!(worst <= 1e-6 * max, "{worst}");
+
+    // --at off by d (m): the fitted offset is (d . e_X, d . e_Z) l / L = (-d_x, d_y) * 10.
+    let d = [0.004, -0.003];
+    let wrong = [AT[0] + d[0], AT[1] + d[1]];
+    let noisy = dir.path().join("noisy.txt");
+    write_pivlab(&synthetic_piv(&snap, Some((5, 0.02)), true), &noisy);
+    let base = |out: &Path, extra: &[&str]| -> serde_json::Value {
+        let mut a: Vec<String> = ["piv", "compare", rec.to_str().unwrap()]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        a.push(noisy.to_str().unwrap().into());
+        a.extend(mapping_flags(wrong));
+        a.extend(["--step", "120", "--out", out.to_str().unwrap()].map(String::from));
+        a.extend(extra.iter().map(|s| s.to_string()));
+        eprint!(
+            "{}",
+            run_ok(&a.iter().map(String::as_str).collect::<Vec<_>>())
+        );
+        json(&out.join("metrics.json"))
+    };
+    let plain = base(&dir.path().join("plain"), &[]);
+    let fitted = base(&dir.path().join("fit"), &["--fit-offset", "0.1"]);
+    let f = &fitted["fit_offset"];
+    let (dx, dz) = (f["dx"].as_f64().unwrap(), f["dz"].as_f64().unwrap());
+    eprintln!(
+        "fit offset ({dx}, {dz}), want ({}, {}); RI {} there, {} at zero; {} samplings",
+        -d[0] * 10.0,
+        d[1] * 10.0,
+        f["ri"],
+        f["ri_at_zero"],
+        f["evaluations"]
+    );
+    assert!((dx + d[0] * 10.0).abs() <= H && (dz - d[1] * 10.0).abs() <= H);
+    assert!(f["ri"].as_f64().unwrap() > f["ri_at_zero"].as_f64().unwrap());
+    assert_eq!(
+        fitted["metrics"], plain["metrics"],
+        "headline metrics unchanged"
+    );
+    assert!(plain.get("fit_offset").is_none());
+
+    // Planted outliers in the clean file: the median test finds them all.
+    let mut spiked = clean.clone();
+    let planted: Vec<usize> = (0..12)
+        .map(|i| (3 + 3 * i) * spiked.nx() + 10 + 7 * i)
+        .collect();
+    for &k in &planted {
+        spiked.u[k] += 0.1;
+        spiked.v[k] -= 0.05;
+    }
+    let spiked_file = dir.path().join("spiked.txt");
+    write_pivlab(&spiked, &spiked_file);
+    let mut a: Vec<String> = ["piv", "compare", rec.to_str().unwrap()]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    a.push(spiked_file.to_str().unwrap().into());
+    a.extend(mapping_flags(AT));
+    let out = dir.path().join("median");
+    a.extend(
+        [
+            "--step",
+            "120",
+            "--median-test",
+            "--out",
+            out.to_str().unwrap(),
+        ]
+        .map(String::from),
+    );
+    eprint!(
+        "{}",
+        run_ok(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    );
+    let m = json(&out.join("metrics.json"));
+    let mt = &m["median_test"];
+    eprintln!("median test: {mt}");
+    assert_eq!(mt["eps_basis"], "quarter-window");
+    let outliers = mt["outliers"].as_u64().unwrap() as usize;
+    assert_eq!(
+        outliers,
+        planted.len(),
+        "every planted outlier and nothing else"
+    );
+    assert!(m["metrics"]["ri"].as_f64().unwrap() >= 0.99);
+    let fields = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    let rows: Vec<&str> = fields.lines().skip(1).collect();
+    for &k in &planted {
+        // The planted node is not compared: its valid column is 0.
+        let (ix, iy) = (k % spiked.nx(), k / spiked.nx());
+        let row = rows[iy * spiked.nx() + ix];
+        assert!(row.ends_with(",0"), "node {k} still compared: {row}");
+    }
+
+    // Bad values: one line naming the flag, exit 2.
+    for (extra, says) in [
+        (vec!["--median-test", "0.1,0"], "--median-test"),
+        (vec!["--fit-offset", "5"], "--fit-offset"),
+        (vec!["--phase-bins", "4"], "--phase-bins"),
+    ] {
+        let mut a: Vec<String> = ["piv", "compare", rec.to_str().unwrap()]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        a.push(noisy.to_str().unwrap().into());
+        a.extend(mapping_flags(AT));
+        a.extend(["--out", dir.path().join("bad").to_str().unwrap()].map(String::from));
+        a.extend(extra.iter().map(|s| s.to_string()));
+        let o = undulate(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(
+            err.contains(says) && err.trim().lines().count() == 1,
+            "{err}"
+        );
+    }
+}

@@ -14,7 +14,9 @@ use std::path::Path;
 pub struct Field {
     pub step: u64,
     pub t: f64,
-    /// Frame of positions and velocities: lab, swimming or body.
+    /// Frame of positions and velocities: lab, swimming or body; or piv (`field --like`):
+    /// the PIV file's axes and units, x and z holding its x and y in m (y up), u and w in
+    /// m/s as the PIV measures them, omega in 1/s.
     pub frame: String,
     /// How the model was sampled: solver (the solver's kernel at points), lamb-oseen (a
     /// display core of radius `core_radius`) or window (averaged over `window_x` x `window_z`).
@@ -100,9 +102,13 @@ impl Field {
         }
     }
 
-    /// One CSV row per node: x z u w omega valid.
+    /// One CSV row per node: x z u w omega valid (x y u v omega valid in PIV axes).
     pub fn write_csv(&self, out: &mut impl Write) -> std::io::Result<()> {
-        writeln!(out, "x,z,u,w,omega,valid")?;
+        if self.frame == "piv" {
+            writeln!(out, "x,y,u,v,omega,valid")?;
+        } else {
+            writeln!(out, "x,z,u,w,omega,valid")?;
+        }
         let nx = self.x.len();
         for (i, u) in self.u.iter().enumerate() {
             let (x, z) = (self.x[i % nx], self.z[i / nx]);

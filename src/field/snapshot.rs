@@ -21,6 +21,9 @@ pub enum StepSelector {
     /// The step nearest to tail-beat phase `phase` (radians, 0 at the tail's up-crossing) in
     /// cycle `cycle` (0 the first complete one; None the last complete one).
     Phase { phase: f64, cycle: Option<usize> },
+    /// The step nearest to tail-beat phase `phase` in the complete cycle `back` cycles before
+    /// the last (0 the last), for averaging the model over its last cycles (spec 3.5).
+    RecentPhase { phase: f64, back: usize },
 }
 
 /// Everything the field at one step depends on.
@@ -78,20 +81,48 @@ impl Snapshot {
 
     /// The step of `rec` chosen by `which`, which must have `/body`, `/loads` and `/wake`.
     pub fn from_recording(rec: &Recording, which: StepSelector) -> anyhow::Result<Snapshot> {
-        let (index, toml) = Self::index(rec, matches!(which, StepSelector::Phase { .. }))?;
+        let mut one = Self::from_recording_many(rec, &[which])?;
+        Ok(one.pop().expect("one selector, one snapshot"))
+    }
+
+    /// The steps of `rec` chosen by each of `which`, in that order, from one index walk and
+    /// one read of the chosen steps' messages.
+    pub fn from_recording_many(
+        rec: &Recording,
+        which: &[StepSelector],
+    ) -> anyhow::Result<Vec<Snapshot>> {
+        let phase = which.iter().any(|w| {
+            matches!(
+                w,
+                StepSelector::Phase { .. } | StepSelector::RecentPhase { .. }
+            )
+        });
+        let (index, toml) = Self::index(rec, phase)?;
         let case = Self::flow_case(Self::case_from(toml.as_deref())?)?;
-        let step = Self::choose(&index, which)?;
-        let mut found = None;
+        let steps = which
+            .iter()
+            .map(|&w| Self::choose(&index, w))
+            .collect::<anyhow::Result<Vec<u64>>>()?;
+        let wanted: std::collections::BTreeSet<u64> = steps.iter().copied().collect();
+        let mut found = std::collections::BTreeMap::new();
         Self::scan(
             rec,
             &case,
-            |n| n == step,
+            |n| wanted.contains(&n),
             |snap| {
-                found = Some(snap);
+                found.insert(snap.step, snap);
                 Ok(())
             },
         )?;
-        found.with_context(|| format!("step {step} vanished from the recording"))
+        steps
+            .iter()
+            .map(|step| {
+                found
+                    .get(step)
+                    .cloned()
+                    .with_context(|| format!("step {step} vanished from the recording"))
+            })
+            .collect()
     }
 
     /// Calls `f` with every step of `rec` that has `/body`, `/loads` and `/wake`, in order,
@@ -299,17 +330,38 @@ impl Snapshot {
             StepSelector::Last => Ok(last.step),
             StepSelector::Time(t) => Ok(nearest(t)),
             StepSelector::Phase { phase, cycle } => {
-                let (times, z): (Vec<f64>, Vec<f64>) = index
-                    .iter()
-                    .filter(|s| s.body)
-                    .map(|s| (s.t, s.tail_z))
-                    .unzip();
+                let (times, z) = tail_track(index);
                 let t = crate::piv::phase::time_at_phase(&times, &z, phase, cycle)
                     .map_err(anyhow::Error::msg)?;
                 Ok(nearest(t))
             }
+            StepSelector::RecentPhase { phase, back } => {
+                let (times, z) = tail_track(index);
+                let cycles = crate::piv::phase::up_crossings(&times, &z)
+                    .len()
+                    .saturating_sub(1);
+                if back >= cycles {
+                    bail!(
+                        "--model-cycles {}: the recording has {cycles} complete tail-beat cycles",
+                        back + 1
+                    );
+                }
+                let t =
+                    crate::piv::phase::time_at_phase(&times, &z, phase, Some(cycles - 1 - back))
+                        .map_err(anyhow::Error::msg)?;
+                Ok(nearest(t))
+            }
         }
     }
+}
+
+/// Times and tail lateral positions of the steps with a `/body`.
+fn tail_track(index: &[StepIndex]) -> (Vec<f64>, Vec<f64>) {
+    index
+        .iter()
+        .filter(|s| s.body)
+        .map(|s| (s.t, s.tail_z))
+        .unzip()
 }
 
 /// The step number of a message: read off the start of undulate's own messages, which begin

@@ -5,6 +5,7 @@
 use super::derivatives::{NodeRect, contour_circulation_with_gaps, vorticity};
 use super::grid::{Grid, ScalarField, VectorField};
 use super::map::{Mapping, Origin};
+use super::median::MedianReport;
 use super::metrics::{self, Metrics};
 use super::phase::phase_average;
 use super::vortices::{self, Centre, Matching, Neighbourhood, VortexRecord};
@@ -32,6 +33,8 @@ pub struct Settings {
     pub gamma1_min: f64,
     /// Vortices of the same sign closer than this are matched (l units).
     pub match_d: f64,
+    /// Half-width (l units) of the `--fit-offset` search, if asked for.
+    pub fit_offset: Option<f64>,
 }
 
 impl Default for Settings {
@@ -44,6 +47,7 @@ impl Default for Settings {
             gamma_radius: 2,
             gamma1_min: vortices::GAMMA1_MIN,
             match_d: 0.1,
+            fit_offset: None,
         }
     }
 }
@@ -114,6 +118,30 @@ pub struct Comparison {
     pub wake_defined: Vec<&'static str>,
     /// Body polyline in the comparison frame.
     pub body: Vec<(f64, f64)>,
+    /// The best translation of the reference point, when `--fit-offset` asked for it.
+    pub fit_offset: Option<OffsetFit>,
+    /// What `--median-test` removed from the measured frames.
+    pub median_test: Option<MedianReport>,
+    /// The PIV frame's tail-beat phase (degrees) when it came from the experiment's phase
+    /// zeros.
+    pub piv_phase_deg: Option<f64>,
+}
+
+/// The `--fit-offset` diagnostic (spec 3.6): where the model, moved by (dx, dz), matches the
+/// PIV best; the headline metrics are those at zero offset.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct OffsetFit {
+    /// Search half-width in X and Z, l units.
+    pub max: f64,
+    /// Best translation of the reference point X_ref in simulation coordinates, l units (the
+    /// model moved by this matches the PIV best).
+    pub dx: f64,
+    pub dz: f64,
+    /// The relevance index there, and at zero offset.
+    pub ri: f64,
+    pub ri_at_zero: f64,
+    /// Number of samplings of the model the search made.
+    pub evaluations: usize,
 }
 
 /// A point as JSON {x, z}.
@@ -123,9 +151,8 @@ pub struct Vec2Json {
     pub z: f64,
 }
 
-/// The measured fields (already in SI units) averaged node by node over the valid frames:
-/// a single frame as it is, several frames with at least min(3, frames) valid samples.
-pub fn average(fields: &[PivField]) -> anyhow::Result<VectorField> {
+/// The measured frames are in SI units and on one grid, as a comparison needs them.
+pub fn check_frames(fields: &[PivField]) -> anyhow::Result<()> {
     let Some(first) = fields.first() else {
         bail!("no PIV file given")
     };
@@ -146,13 +173,166 @@ pub fn average(fields: &[PivField]) -> anyhow::Result<VectorField> {
             );
         }
     }
-    let vf: Vec<VectorField> = fields.iter().map(VectorField::from).collect();
-    if vf.len() == 1 {
-        return Ok(vf.into_iter().next().expect("one"));
+    Ok(())
+}
+
+/// Measured frames on one grid averaged node by node over the valid ones: a single frame as
+/// it is, several frames with at least min(3, frames) valid samples.
+pub fn average(frames: &[VectorField]) -> anyhow::Result<VectorField> {
+    match frames {
+        [] => bail!("no PIV file given"),
+        [one] => Ok(one.clone()),
+        _ => {
+            let phased: Vec<(f64, &VectorField)> = frames.iter().map(|f| (0.0, f)).collect();
+            let bins = phase_average(&phased, 1, 3.min(frames.len()))?;
+            Ok(bins.into_iter().next().expect("one bin").mean)
+        }
     }
-    let frames: Vec<(f64, &VectorField)> = vf.iter().map(|f| (0.0, f)).collect();
-    let bins = phase_average(&frames, 1, 3.min(vf.len()))?;
-    Ok(bins.into_iter().next().expect("one bin").mean)
+}
+
+/// The model sampled on a PIV grid as the PIV measured it (spec 3.4, 3.6): the grid and its
+/// windows in the comparison frame, the window-averaged velocity there (units of U, the
+/// chosen frame), and which nodes may be compared.
+#[derive(Clone, Debug)]
+pub struct ModelOnGrid {
+    /// The PIV grid in the comparison frame (l units from the reference point, PIV axes).
+    pub grid: Grid,
+    /// Window widths along xi and eta (l units).
+    pub window: [f64; 2],
+    /// Reference point X_ref (simulation coordinates), offset included.
+    pub x_ref: Vec2,
+    pub q: Vec<Vec2>,
+    /// Outside the body margin and inside the ROI.
+    pub mask: Vec<bool>,
+    /// Body polyline in the comparison frame.
+    pub body: Vec<Vec2>,
+    /// The model's vortices in the comparison frame, strengths in its handedness.
+    sources: Vec<Vec2>,
+    strengths: Vec<f64>,
+}
+
+impl ModelOnGrid {
+    /// Samples step `snap` on the PIV grid `piv` (SI, PIV axes) through `map`, with the
+    /// reference point moved by `offset` (simulation coordinates, l units; zero but for
+    /// `--fit-offset`).
+    pub fn sample(
+        snap: &Snapshot,
+        piv: &Grid,
+        map: &Mapping,
+        settings: &Settings,
+        offset: Vec2,
+    ) -> anyhow::Result<ModelOnGrid> {
+        let frame = settings.frame;
+        if frame == FrameKind::Body {
+            bail!(
+                "--frame body: compare in the lab or swimming frame (the body frame needs tracked PIV)"
+            );
+        }
+        if piv.nx() < 3 || piv.ny() < 3 {
+            bail!(
+                "the PIV grid is {}x{}: at least 3x3 nodes are needed",
+                piv.nx(),
+                piv.ny()
+            );
+        }
+        let (l, speed) = (snap.case.body.l, snap.case.speed());
+        let x_ref = reference_point(snap, map.origin, frame) + offset;
+        // The grid and windows in the comparison frame.
+        let at = |v: Vec2| map.piv_to_frame(v, l);
+        let xi: Vec<f64> = piv
+            .x
+            .iter()
+            .map(|&x| at(Vec2::new(x, map.at[1])).x)
+            .collect();
+        let eta: Vec<f64> = piv
+            .y
+            .iter()
+            .map(|&y| at(Vec2::new(map.at[0], y)).y)
+            .collect();
+        let spacing = |c: &[f64]| (c[c.len() - 1] - c[0]) / (c.len() - 1) as f64;
+        // With 50 % overlap (the default) each window spans two grid spacings in each direction.
+        let window = settings.window.map_or_else(
+            || [2.0 * spacing(&xi), 2.0 * spacing(&eta)],
+            |w| [w * l / map.length; 2],
+        );
+        if !window.iter().all(|w| w.is_finite() && *w > 0.0) {
+            bail!("--window: must be a positive length");
+        }
+        // The model's vortices, carried into the comparison frame.
+        let (at_sim, gamma) = snap.vortices(frame);
+        let sources: Vec<Vec2> = at_sim.iter().map(|&p| map.sim_to_frame(p, x_ref)).collect();
+        let strengths: Vec<f64> = gamma.iter().map(|g| map.handedness() * g).collect();
+        let mut q = window_velocities_on_grid(
+            &xi,
+            &eta,
+            Vec2::new(window[0], window[1]) / 2.0,
+            &sources,
+            &strengths,
+        );
+        if frame == FrameKind::Swimming {
+            // The swimming frame moves at -U along X: the fluid gains +U along e_X.
+            let (e_x, _) = map.axes();
+            q.iter_mut().for_each(|q| *q += speed * e_x);
+        }
+        // Which nodes are compared.
+        let body: Vec<Vec2> = snap
+            .body_outline(frame)
+            .iter()
+            .map(|&p| map.sim_to_frame(p, x_ref))
+            .collect();
+        let points = crate::field::grid_points(&xi, &eta);
+        let outside = crate::field::distance_to_polyline(&points, &body)
+            .into_iter()
+            .map(|d| d > settings.body_margin);
+        let in_roi = points.iter().map(|&p| {
+            let s = map.frame_to_sim(p, x_ref);
+            settings
+                .roi
+                .is_none_or(|[x0, x1, z0, z1]| (x0..=x1).contains(&s.x) && (z0..=z1).contains(&s.y))
+        });
+        let mask: Vec<bool> = outside.zip(in_roi).map(|(a, b)| a && b).collect();
+        Ok(ModelOnGrid {
+            grid: Grid { x: xi, y: eta },
+            window,
+            x_ref,
+            q,
+            mask,
+            body,
+            sources,
+            strengths,
+        })
+    }
+
+    /// Counter-clockwise vorticity of the comparison frame averaged over each window: the
+    /// enclosed circulation over the window's area (spec 3.2 b, 3.4).
+    pub fn window_vorticity(&self) -> Vec<f64> {
+        let points = crate::field::grid_points(&self.grid.x, &self.grid.y);
+        crate::field::box_average::window_vorticity(
+            &points,
+            Vec2::new(self.window[0], self.window[1]) / 2.0,
+            &self.sources,
+            &self.strengths,
+        )
+    }
+
+    /// The node-by-node mean of samples on one grid (the model averaged over a phase bin,
+    /// spec 3.5): a node is compared only where every sample may be; the body and reference
+    /// point are the first sample's.
+    pub fn mean(samples: &[ModelOnGrid]) -> Option<ModelOnGrid> {
+        let first = samples.first()?;
+        let n = samples.len() as f64;
+        let mut mean = first.clone();
+        for k in 0..mean.q.len() {
+            mean.q[k] = samples.iter().map(|s| s.q[k]).sum::<Vec2>() / n;
+            mean.mask[k] = samples.iter().all(|s| s.mask[k]);
+        }
+        mean.sources = samples.iter().flat_map(|s| s.sources.clone()).collect();
+        mean.strengths = samples
+            .iter()
+            .flat_map(|s| s.strengths.iter().map(|g| g / n))
+            .collect();
+        Some(mean)
+    }
 }
 
 /// Compares the simulated step `snap` with the measured field `piv` (SI units, PIV axes).
@@ -164,104 +344,64 @@ pub fn compare(
     dt_match: f64,
     files: Vec<String>,
 ) -> anyhow::Result<Comparison> {
-    let frame = settings.frame;
-    if frame == FrameKind::Body {
-        bail!(
-            "--frame body: compare in the lab or swimming frame (the body frame needs tracked PIV)"
-        );
+    let model = ModelOnGrid::sample(snap, &piv.grid, map, settings, Vec2::zeros())?;
+    let mut c = compare_with(snap, piv, &model, map, settings, dt_match, files)?;
+    if let Some(max) = settings.fit_offset {
+        c.fit_offset = Some(fit_offset(snap, piv, map, settings, max, c.metrics.ri)?);
     }
-    if piv.grid.nx() < 3 || piv.grid.ny() < 3 {
-        bail!(
-            "the PIV grid is {}x{}: at least 3x3 nodes are needed",
-            piv.grid.nx(),
-            piv.grid.ny()
-        );
-    }
-    let (l, speed) = (snap.case.body.l, snap.case.speed());
-    let x_ref = reference_point(snap, map.origin, frame);
-    // The grid and windows in the comparison frame.
-    let at = |v: Vec2| map.piv_to_frame(v, l);
-    let xi: Vec<f64> = piv
-        .grid
-        .x
-        .iter()
-        .map(|&x| at(Vec2::new(x, map.at[1])).x)
-        .collect();
-    let eta: Vec<f64> = piv
-        .grid
-        .y
-        .iter()
-        .map(|&y| at(Vec2::new(map.at[0], y)).y)
-        .collect();
-    let grid = Grid {
-        x: xi.clone(),
-        y: eta.clone(),
-    };
-    let spacing = |c: &[f64]| (c[c.len() - 1] - c[0]) / (c.len() - 1) as f64;
-    // With 50 % overlap (the default) each window spans two grid spacings in each direction.
-    let window = settings.window.map_or_else(
-        || [2.0 * spacing(&xi), 2.0 * spacing(&eta)],
-        |w| [w * l / map.length; 2],
-    );
-    if !window.iter().all(|w| w.is_finite() && *w > 0.0) {
-        bail!("--window: must be a positive length");
-    }
-    // The model's vortices, carried into the comparison frame.
-    let (at_sim, gamma) = snap.vortices(frame);
-    let sources: Vec<Vec2> = at_sim.iter().map(|&p| map.sim_to_frame(p, x_ref)).collect();
-    let strengths: Vec<f64> = gamma.iter().map(|g| map.handedness() * g).collect();
-    let mut q = window_velocities_on_grid(
-        &xi,
-        &eta,
-        Vec2::new(window[0], window[1]) / 2.0,
-        &sources,
-        &strengths,
-    );
-    if frame == FrameKind::Swimming {
-        // The swimming frame moves at -U along X: the fluid gains +U along e_X.
-        let (e_x, _) = map.axes();
-        q.iter_mut().for_each(|q| *q += speed * e_x);
-    }
-    // Which nodes are compared.
-    let body: Vec<Vec2> = snap
-        .body_outline(frame)
-        .iter()
-        .map(|&p| map.sim_to_frame(p, x_ref))
-        .collect();
-    let points = crate::field::grid_points(&xi, &eta);
-    let outside = crate::field::distance_to_polyline(&points, &body)
-        .into_iter()
-        .map(|d| d > settings.body_margin);
-    let in_roi = points.iter().map(|&p| {
-        let s = map.frame_to_sim(p, x_ref);
-        settings
-            .roi
-            .is_none_or(|[x0, x1, z0, z1]| (x0..=x1).contains(&s.x) && (z0..=z1).contains(&s.y))
-    });
-    let mask: Vec<bool> = outside.zip(in_roi).map(|(a, b)| a && b).collect();
-    let to_lab = frame == FrameKind::Lab;
+    Ok(c)
+}
+
+/// The measured field in the comparison frame and the model's, on the nodes both may be
+/// compared at.
+fn comparison_fields(
+    piv: &VectorField,
+    model: &ModelOnGrid,
+    map: &Mapping,
+    settings: &Settings,
+    speed: f64,
+) -> (VectorField, VectorField) {
+    let to_lab = settings.frame == FrameKind::Lab;
     let measured_q: Vec<Vec2> = (0..piv.u.len())
         .map(|k| map.piv_velocity(Vec2::new(piv.u[k], piv.v[k]), speed, to_lab))
         .collect();
-    let valid_e: Vec<bool> = piv.valid.iter().zip(&mask).map(|(a, b)| *a && *b).collect();
+    let finite = |v: f64| if v.is_finite() { v } else { 0.0 };
     let measured = VectorField {
-        grid: grid.clone(),
-        u: measured_q
+        grid: model.grid.clone(),
+        u: measured_q.iter().map(|q| finite(q.x)).collect(),
+        v: measured_q.iter().map(|q| finite(q.y)).collect(),
+        valid: piv
+            .valid
             .iter()
-            .map(|q| if q.x.is_finite() { q.x } else { 0.0 })
+            .zip(&model.mask)
+            .map(|(a, b)| *a && *b)
             .collect(),
-        v: measured_q
-            .iter()
-            .map(|q| if q.y.is_finite() { q.y } else { 0.0 })
-            .collect(),
-        valid: valid_e,
     };
     let simulated = VectorField {
-        grid,
-        u: q.iter().map(|q| q.x).collect(),
-        v: q.iter().map(|q| q.y).collect(),
-        valid: mask.clone(),
+        grid: model.grid.clone(),
+        u: model.q.iter().map(|q| q.x).collect(),
+        v: model.q.iter().map(|q| q.y).collect(),
+        valid: model.mask.clone(),
     };
+    (measured, simulated)
+}
+
+/// Compares the model already sampled on the PIV grid (`model`, of step `snap` or averaged
+/// over a phase bin of which `snap` is one step) with the measured field `piv`.
+pub fn compare_with(
+    snap: &Snapshot,
+    piv: &VectorField,
+    model: &ModelOnGrid,
+    map: &Mapping,
+    settings: &Settings,
+    dt_match: f64,
+    files: Vec<String>,
+) -> anyhow::Result<Comparison> {
+    let frame = settings.frame;
+    let (l, speed) = (snap.case.body.l, snap.case.speed());
+    let (x_ref, window, body) = (model.x_ref, model.window, &model.body);
+    let (measured, simulated) = comparison_fields(piv, model, map, settings, speed);
+    let mask = model.mask.clone();
     let metrics = metrics::compare(&measured, &simulated, None, Some(speed))?;
     let (omega_measured, omega_simulated) = (vorticity(&measured), vorticity(&simulated));
     let omega_nrmse = nrmse(&omega_measured, &omega_simulated);
@@ -342,6 +482,81 @@ pub fn compare(
         jet_angle_deg: wake.jet.unwrap_or(0.0),
         wake_defined: wake.defined(),
         body: body.iter().map(|p| (p.x, p.y)).collect(),
+        fit_offset: None,
+        median_test: None,
+        piv_phase_deg: None,
+    })
+}
+
+/// The translation of the reference point, within +-max (l units) in X and Z, that maximises
+/// the relevance index: a 7 x 7 search, then halving steps about the best point down to an
+/// eighth of the grid spacing (spec 3.6, diagnostic only: the headline metrics stay at zero
+/// offset).
+fn fit_offset(
+    snap: &Snapshot,
+    piv: &VectorField,
+    map: &Mapping,
+    settings: &Settings,
+    max: f64,
+    ri_at_zero: f64,
+) -> anyhow::Result<OffsetFit> {
+    let speed = snap.case.speed();
+    let mut evaluations = 0;
+    let mut ri = |d: Vec2| -> anyhow::Result<f64> {
+        evaluations += 1;
+        let model = ModelOnGrid::sample(snap, &piv.grid, map, settings, d)?;
+        let (e, s) = comparison_fields(piv, &model, map, settings, speed);
+        let m = metrics::compare(&e, &s, None, Some(speed))?;
+        Ok(if m.defined.contains(&"ri") {
+            m.ri
+        } else {
+            f64::NEG_INFINITY
+        })
+    };
+    let mut best = (Vec2::zeros(), ri(Vec2::zeros())?);
+    let mut step = max / 3.0;
+    for i in -3..=3 {
+        for j in -3..=3 {
+            let d = Vec2::new(i as f64, j as f64) * step;
+            if (i, j) != (0, 0) {
+                let r = ri(d)?;
+                if r > best.1 {
+                    best = (d, r);
+                }
+            }
+        }
+    }
+    let (l, length) = (snap.case.body.l, map.length);
+    let h = piv.grid.max_spacing() * l / length;
+    while step > h / 8.0 {
+        step /= 2.0;
+        let centre = best.0;
+        for (i, j) in [
+            (-1, -1),
+            (-1, 0),
+            (-1, 1),
+            (0, -1),
+            (0, 1),
+            (1, -1),
+            (1, 0),
+            (1, 1),
+        ] {
+            let d = centre + Vec2::new(i as f64, j as f64) * step;
+            if d.x.abs() <= max && d.y.abs() <= max {
+                let r = ri(d)?;
+                if r > best.1 {
+                    best = (d, r);
+                }
+            }
+        }
+    }
+    Ok(OffsetFit {
+        max,
+        dx: best.0.x,
+        dz: best.0.y,
+        ri: best.1,
+        ri_at_zero,
+        evaluations,
     })
 }
 

@@ -133,6 +133,18 @@ impl Mapping {
         (speed / self.speed) * q + stream * speed * e_x
     }
 
+    /// The inverse of [`Mapping::piv_velocity`]: a comparison-frame velocity (units of U,
+    /// lab or swimming frame as `from_lab` says) as the PIV measures it, m/s in PIV axes.
+    pub fn velocity_to_piv(&self, q: Vec2, speed: f64, from_lab: bool) -> Vec2 {
+        let (e_x, _) = self.axes();
+        let stream = match (self.flow, from_lab) {
+            (Flow::Flume, true) => -1.0,
+            (Flow::Still, false) => 1.0,
+            _ => 0.0,
+        };
+        (self.speed / speed) * (q - stream * speed * e_x)
+    }
+
     /// Simulated time of a PIV time tau, given that tau0 is simulated time t0 (spec 3.6).
     pub fn sim_time(&self, tau: f64, tau0: f64, t0: f64, l: f64, speed: f64) -> f64 {
         t0 + (self.speed / self.length) * (l / speed) * (tau - tau0)
@@ -174,5 +186,19 @@ mod tests {
         // A flume's stream U_p along +e_X (tail-ward) is nothing in the lab.
         let q = same.piv_velocity(Vec2::new(0.2, 0.0), 1.0, true);
         assert!(q.norm() < 1e-15);
+        // velocity_to_piv inverts piv_velocity, flume or still, lab or swimming frame.
+        for (flow, to_lab) in [
+            (Flow::Flume, true),
+            (Flow::Still, true),
+            (Flow::Flume, false),
+        ] {
+            let m = Mapping {
+                flow,
+                ..mapping(37.0, true)
+            };
+            let q = Vec2::new(0.13, -0.04);
+            let back = m.velocity_to_piv(m.piv_velocity(q, 3.0, to_lab), 3.0, to_lab);
+            assert!((back - q).norm() < 1e-15);
+        }
     }
 }

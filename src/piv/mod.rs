@@ -10,6 +10,7 @@ pub mod field;
 pub mod grid;
 pub mod inspect;
 pub mod map;
+pub mod median;
 pub mod metrics;
 pub mod phase;
 pub mod plot;

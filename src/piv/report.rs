@@ -2,8 +2,9 @@
 //! `schemas/`), metrics.csv, fields.csv, vortices.csv, compare.svg and compare.png, and
 //! compare.mcap with the topics /field, /piv and /piv_compare.
 
-use super::compare::{Comparison, Settings, Vec2Json, Vortex};
+use super::compare::{Comparison, OffsetFit, Settings, Vec2Json, Vortex};
 use super::map::Mapping;
+use super::median::MedianReport;
 use super::metrics::Metrics;
 use super::plot::{ColorScale, Figure, Marker, Panel};
 use super::vortices::Matching;
@@ -44,8 +45,106 @@ pub struct MetricsFile {
     pub spacing_b: f64,
     pub jet_angle_deg: f64,
     pub wake_defined: Vec<&'static str>,
+    /// The PIV frame's tail-beat phase (degrees), from --phase-zero or --tail-track.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub piv_phase_deg: Option<f64>,
+    /// Outliers the normalized median test removed from the measured frames.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub median_test: Option<MedianReport>,
+    /// Diagnostic only: the model's best translation (the metrics above are at zero offset).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fit_offset: Option<OffsetFit>,
     /// What the names mean.
     pub definitions: Vec<(String, String)>,
+}
+
+/// metrics.json of `piv compare --phase-bins` (spec 3.5): the frames' phases and one row per
+/// bin that holds frames (its full comparison in the bin's directory).
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[schemars(title = "undulate.PivPhaseBins")]
+pub struct PhaseBinsFile {
+    pub recording: String,
+    pub files: Vec<String>,
+    /// Each frame's PIV time (s) and tail-beat phase (degrees, 0 at the tail's up-crossing).
+    pub frame_time: Vec<f64>,
+    pub frame_phase_deg: Vec<f64>,
+    /// The experiment's phase zeros (s).
+    pub phase_zeros: Vec<f64>,
+    /// Number of equal phase bins, starting at 0 degrees.
+    pub bins: usize,
+    /// A node of a bin is valid with at least this many valid frames.
+    pub n_min: usize,
+    /// The model is averaged at the frames' phases over its last this many complete cycles.
+    pub model_cycles: usize,
+    pub mapping: Mapping,
+    pub settings: Settings,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub median_test: Option<MedianReport>,
+    pub rows: Vec<BinRow>,
+}
+
+/// One phase bin of [`PhaseBinsFile`].
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct BinRow {
+    pub bin: usize,
+    pub phase_lo_deg: f64,
+    pub phase_hi_deg: f64,
+    /// Indices of the frames (files) in the bin.
+    pub frames: Vec<usize>,
+    /// The model's steps averaged into the bin.
+    pub model_steps: Vec<u64>,
+    /// Nodes with at least n_min valid frames.
+    pub nodes_valid: usize,
+    /// rms(std) / rms(mean) of the measured velocity over the valid nodes (0 if undefined).
+    pub variability: f64,
+    pub variability_defined: bool,
+    pub metrics: Metrics,
+    pub omega_nrmse: f64,
+    pub vortices_measured: usize,
+    pub vortices_simulated: usize,
+    pub matched: usize,
+    /// The directory with the bin's full comparison.
+    pub dir: String,
+}
+
+/// Writes the phase bins' metrics.json and metrics.csv (one row per bin) into `dir`.
+pub fn write_bins(file: &PhaseBinsFile, dir: &Path) -> anyhow::Result<()> {
+    let put = |name: &str, bytes: Vec<u8>| -> anyhow::Result<()> {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).with_context(|| format!("writing {}", path.display()))
+    };
+    put("metrics.json", serde_json::to_vec_pretty(file)?)?;
+    let mut csv = String::from(
+        "bin,phase_lo_deg,phase_hi_deg,frames,model_steps,nodes_valid,variability,n,rms,nrmse,ri,msi,wri,wmi,r_u,r_v,r_omega,omega_nrmse,vortices_piv,vortices_sim,matched\n",
+    );
+    for r in &file.rows {
+        let m = &r.metrics;
+        csv += &format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.bin,
+            r.phase_lo_deg,
+            r.phase_hi_deg,
+            r.frames.len(),
+            r.model_steps.len(),
+            r.nodes_valid,
+            r.variability,
+            m.n,
+            m.rms,
+            m.nrmse,
+            m.ri,
+            m.msi,
+            m.wri,
+            m.wmi,
+            m.r_u,
+            m.r_v,
+            m.r_omega,
+            r.omega_nrmse,
+            r.vortices_measured,
+            r.vortices_simulated,
+            r.matched
+        );
+    }
+    put("metrics.csv", csv.into_bytes())
 }
 
 /// The mapped measurement on the /field layout (topic /piv).
@@ -110,6 +209,7 @@ pub fn schemas() -> Vec<(&'static str, String)> {
         ("piv.json", schema_text::<Piv>()),
         ("piv_compare.json", schema_text::<PivCompare>()),
         ("piv_metrics.json", schema_text::<MetricsFile>()),
+        ("piv_phase_bins.json", schema_text::<PhaseBinsFile>()),
     ]
 }
 
@@ -195,6 +295,9 @@ fn metrics_file(c: &Comparison, recording: &Path) -> MetricsFile {
         spacing_b: c.spacing_b,
         jet_angle_deg: c.jet_angle_deg,
         wake_defined: c.wake_defined.clone(),
+        piv_phase_deg: c.piv_phase_deg,
+        median_test: c.median_test.clone(),
+        fit_offset: c.fit_offset,
         definitions: DEFINITIONS
             .iter()
             .map(|(a, b)| (a.to_string(), b.to_string()))
