@@ -128,9 +128,9 @@ enum Command {
         #[arg(long, value_name = "PIVFILE")]
         like: Option<PathBuf>,
         #[command(flatten)]
-        like_read: undulate::piv::cli::ReadArgs,
+        like_read: Box<undulate::piv::cli::ReadArgs>,
         #[command(flatten)]
-        like_map: undulate::piv::cli::MapArgs,
+        like_map: Box<undulate::piv::cli::MapArgs>,
         /// Frame of positions and velocities.
         #[arg(long, value_enum, default_value = "lab")]
         frame: FrameKind,

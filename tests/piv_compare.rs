@@ -42,6 +42,17 @@ impl Noise {
 /// lengths scale by L/l, velocities by U_p/U, and the flume adds its stream U_p along -x.
 fn synthetic_piv(snap: &Snapshot, noise: Option<(u64, f64)>, dropouts: bool) -> PivField {
     let nose = Vec2::new(snap.body.x[0], snap.body.z[0]);
+    synthetic_piv_at(snap, nose, noise, dropouts)
+}
+
+/// The same with the PIV point AT at `nose` (any reference point), the PIV grid depending
+/// only on its lateral position.
+fn synthetic_piv_at(
+    snap: &Snapshot,
+    nose: Vec2,
+    noise: Option<(u64, f64)>,
+    dropouts: bool,
+) -> PivField {
     let (l, u) = (snap.case.body.l, snap.case.speed());
     let xs: Vec<f64> = (0..96).map(|i| nose.x - 0.2 + H * i as f64).collect();
     let zs: Vec<f64> = (0..49).map(|i| -0.6 + H * i as f64).collect();
@@ -57,7 +68,7 @@ fn synthetic_piv(snap: &Snapshot, noise: Option<(u64, f64)>, dropouts: bool) -> 
     let rms = (q.iter().map(|q| q.norm_squared()).sum::<f64>() / q.len() as f64).sqrt() * U_P / u;
     let s = L / l;
     // PIV axes: x = AT.x - s (X - X_nose) (descending in X), y = AT.y + s (Z - Z_nose).
-    let mut x: Vec<f64> = xs.iter().map(|&px| AT[0] - s * (px - nose.x)).collect();
+    let mut x: Vec<f64> = (0..96).map(|i| AT[0] - s * (-0.2 + H * i as f64)).collect();
     x.reverse();
     let y: Vec<f64> = zs.iter().map(|&pz| AT[1] + s * (pz - nose.y)).collect();
     let (nx, ny) = (x.len(), y.len());
@@ -423,8 +434,9 @@ fn outputs_and_errors() {
         }
     }
     // A PIV time through --t0: PIV time 0 is simulated time 0, and one PIV second is
-    // (U_p / L)(l / U) = 2 simulated units here.
-    let tau = format!("{}", snap.t / 2.0);
+    // (U_p / L)(l / U) = 2/3 simulated units here (pitch-heave swims at U = 3): the time of
+    // step 80, not the last step.
+    let tau = format!("{}", snap.t / 2.0 * 1.5);
     let mut args: Vec<&str> = base
         .iter()
         .copied()
@@ -447,7 +459,7 @@ fn outputs_and_errors() {
     );
     let m: serde_json::Value =
         serde_json::from_slice(&std::fs::read(timed.join("metrics.json")).unwrap()).unwrap();
-    assert_eq!(m["step"], 160);
+    assert_eq!(m["step"], 80);
     assert!(
         m["dt_match"].as_f64().unwrap().abs() < 1e-12,
         "{}",
@@ -690,6 +702,182 @@ fn field_like_fit_offset_and_median_test() {
         a.extend(mapping_flags(AT));
         a.extend(["--out", dir.path().join("bad").to_str().unwrap()].map(String::from));
         a.extend(extra.iter().map(|s| s.to_string()));
+        let o = undulate(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(
+            err.contains(says) && err.trim().lines().count() == 1,
+            "{err}"
+        );
+    }
+}
+
+/// Phase of PIV frames (spec 3.5): frames of the model's last cycle at four phases, three
+/// noisy copies each, with PIV times tau = t / 2 + 0.3 and the experiment's phase zeros
+/// (the model's tail up-crossings in PIV time, or a tail track): each frame's phase finds the
+/// model's step, and `--phase-bins 4` compares every bin's mean with the model there.
+#[test]
+fn phase_bins_match_the_model_phase() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("ph.mcap");
+    run_ok(&[
+        "run",
+        "pitch-heave",
+        "--set",
+        "time.periods=3",
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    let recording = Recording::open(&rec).unwrap();
+    let (mut t, mut z) = (Vec::new(), Vec::new());
+    Snapshot::each(&recording, |s| {
+        t.push(s.t);
+        z.push(*s.body.z.last().unwrap());
+        Ok(())
+    })
+    .unwrap();
+    let c = undulate::piv::phase::up_crossings(&t, &z);
+    let tau = |t: f64| t / 2.0 + 0.3;
+    let (c0, c1) = (c[c.len() - 2], c[c.len() - 1]);
+    let (mut files, mut times, mut steps) = (Vec::new(), Vec::new(), Vec::new());
+    for b in 0..4 {
+        let phase = (b as f64 + 0.5) / 4.0;
+        let snap = Snapshot::from_recording(&recording, StepSelector::Time(c0 + phase * (c1 - c0)))
+            .unwrap();
+        for copy in 0..3 {
+            let file = dir.path().join(format!("b{b}-{copy}.txt"));
+            // The reference point of --origin mean-nose (the PIV grid the same for all).
+            let r_x = snap.recoil.as_ref().map_or(0.0, |r| r.r_x);
+            let mean_nose = Vec2::new(-snap.case.speed() * snap.t + r_x, 0.0);
+            let field = synthetic_piv_at(&snap, mean_nose, Some((100 * b + copy + 1, 0.02)), true);
+            write_pivlab(&field, &file);
+            files.push(file.to_str().unwrap().to_string());
+            times.push(format!("{}", tau(snap.t)));
+            steps.push(snap.step);
+        }
+    }
+    let zeros: Vec<String> = c.iter().map(|&t| format!("{}", tau(t))).collect();
+    let run = |files: &[String], times: &[String], extra: &[String], out: &Path| {
+        let mut a: Vec<String> = vec!["piv".into(), "compare".into(), rec.to_str().unwrap().into()];
+        a.extend(files.iter().cloned());
+        a.extend(mapping_flags(AT));
+        a.extend(["--origin".into(), "mean-nose".into()]);
+        a.extend(["--piv-time".into(), times.join(",")]);
+        a.extend(extra.iter().cloned());
+        a.extend(["--out".into(), out.to_str().unwrap().into()]);
+        eprint!(
+            "{}",
+            run_ok(&a.iter().map(String::as_str).collect::<Vec<_>>())
+        );
+        json(&out.join("metrics.json"))
+    };
+    // One frame: its phase picks its own step.
+    let one = run(
+        &files[3..4],
+        &times[3..4],
+        &["--phase-zero".into(), zeros.join(",")],
+        &dir.path().join("one"),
+    );
+    assert_eq!(one["step"], steps[3]);
+    assert!((one["piv_phase_deg"].as_f64().unwrap() - 135.0).abs() < 360.0 / 160.0);
+    // Four bins of three frames.
+    let binned = run(
+        &files,
+        &times,
+        &[
+            "--phase-zero".into(),
+            zeros.join(","),
+            "--phase-bins".into(),
+            "4".into(),
+        ],
+        &dir.path().join("bins"),
+    );
+    let rows = binned["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    for (b, r) in rows.iter().enumerate() {
+        let m = &r["metrics"];
+        let (ri, nrmse, var) = (
+            m["ri"].as_f64().unwrap(),
+            m["nrmse"].as_f64().unwrap(),
+            r["variability"].as_f64().unwrap(),
+        );
+        eprintln!(
+            "bin {b}: RI = {ri}, NRMSE = {nrmse}, variability = {var}, steps {}",
+            r["model_steps"]
+        );
+        assert_eq!(
+            r["frames"],
+            serde_json::json!([3 * b, 3 * b + 1, 3 * b + 2])
+        );
+        assert_eq!(r["model_steps"], serde_json::json!(vec![steps[3 * b]; 3]));
+        assert!(
+            ri >= 0.99 && nrmse <= 0.05,
+            "bin {b}: RI {ri}, NRMSE {nrmse}"
+        );
+        assert!(var > 0.0 && var < 0.1, "bin {b}: variability {var}");
+        assert!(
+            dir.path()
+                .join(format!("bins/bin-{b}/compare.png"))
+                .exists()
+        );
+    }
+    let csv = std::fs::read_to_string(dir.path().join("bins/metrics.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 5);
+    // The same phases from a tail track (PIV axes: mirrored, so y runs along Z).
+    let track = dir.path().join("track.csv");
+    let mut text = String::from("tau,x_tail,y_tail\n");
+    for (t, z) in t.iter().zip(&z) {
+        text += &format!("{},{},{}\n", tau(*t), 0.1, AT[1] + L * z);
+    }
+    std::fs::write(&track, text).unwrap();
+    let tracked = run(
+        &files,
+        &times,
+        &[
+            "--tail-track".into(),
+            track.to_str().unwrap().into(),
+            "--phase-bins".into(),
+            "4".into(),
+        ],
+        &dir.path().join("track"),
+    );
+    let phases = |m: &serde_json::Value| -> Vec<f64> {
+        m["frame_phase_deg"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p.as_f64().unwrap())
+            .collect()
+    };
+    for (a, b) in phases(&binned).iter().zip(phases(&tracked)) {
+        assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+    }
+    // --phase-bins without phase zeros, a bad zero list, too many model cycles: exit 2.
+    for (extra, says) in [
+        (vec!["--phase-bins", "4"], "--phase-bins"),
+        (vec!["--phase-zero", "1"], "--phase-zero"),
+        (
+            vec![
+                "--phase-zero",
+                &zeros.join(","),
+                "--phase-bins",
+                "4",
+                "--model-cycles",
+                "9",
+            ],
+            "--model-cycles: the recording has 2 complete",
+        ),
+    ] {
+        let mut a: Vec<String> = vec!["piv".into(), "compare".into(), rec.to_str().unwrap().into()];
+        a.extend(files.iter().cloned());
+        a.extend(mapping_flags(AT));
+        a.extend(["--origin".into(), "mean-nose".into()]);
+        a.extend(["--piv-time".into(), times.join(",")]);
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a.extend([
+            "--out".into(),
+            dir.path().join("bad").to_str().unwrap().into(),
+        ]);
         let o = undulate(&a.iter().map(String::as_str).collect::<Vec<_>>());
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");

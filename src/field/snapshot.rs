@@ -342,8 +342,7 @@ impl Snapshot {
                     .saturating_sub(1);
                 if back >= cycles {
                     bail!(
-                        "--model-cycles {}: the recording has {cycles} complete tail-beat cycles",
-                        back + 1
+                        "--model-cycles: the recording has {cycles} complete tail-beat cycles (allowed 1..={cycles})"
                     );
                 }
                 let t =

@@ -686,6 +686,9 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
         .map(|s| median_test(s, &args.read, &files_read, &mut frames))
         .transpose()?;
     let zeros = phase_zeros(&args, &map)?;
+    if args.phase_bins.is_some() && zeros.is_none() {
+        return Err(input("--phase-bins needs --phase-zero or --tail-track"));
+    }
     let times = match (&zeros, &args.t0) {
         (None, None) if args.piv_time.is_none() => None,
         (None, None) => return Err(input("--piv-time needs --t0, --phase-zero or --tail-track")),
@@ -709,9 +712,6 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
         ),
         _ => None,
     };
-    if args.phase_bins.is_some() && phases.is_none() {
-        return Err(input("--phase-bins needs --phase-zero or --tail-track"));
-    }
     if !args.recording.exists() {
         return Err(input(format!("no such file: {}", args.recording.display())));
     }
