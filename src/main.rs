@@ -955,7 +955,46 @@ fn timed_run(case: &Case, mut sinks: Vec<Box<dyn Sink>>) -> anyhow::Result<Vec<(
 
 /// Times a case (repeats: the fastest of three runs of each kind, the machine being shared):
 /// per-step cost of recoil steps against the same steps without recoil, and the time the
-/// MCAP and Rerun sinks take in the solver's thread.
+/// MCAP and Rerun sinks take in the writing thread (the solver's runs beside it).
+/// The roll-up's wake-on-wake velocities, direct sum against the treecode, on a wake of
+/// 20,000 vortices along a wavy line (the length of a 20,000-step `wagner` run's).
+fn bench_wake_summation() {
+    use undulate::flow::kernel::{CoreModel, Kernel};
+    use undulate::flow::treecode;
+    let n = 20_000;
+    let pos: Vec<undulate::Vec2> = (0..n)
+        .map(|k| {
+            let s = k as f64 / n as f64;
+            undulate::Vec2::new(400.0 * s, 0.05 * (300.0 * s).sin() + 0.5 * s * s)
+        })
+        .collect();
+    let gamma: Vec<f64> = (0..n).map(|k| 1e-4 / (1.0 + k as f64 / 100.0)).collect();
+    let kernel = Kernel {
+        model: CoreModel::Rankine,
+        radius: 1e-6,
+    };
+    let timed = |f: &dyn Fn() -> Vec<undulate::Vec2>| {
+        let start = Instant::now();
+        let v = f();
+        (start.elapsed().as_secs_f64(), v)
+    };
+    let (direct_s, direct) = timed(&|| kernel.velocities(&pos, &pos, &gamma));
+    let (tree_s, tree) =
+        timed(&|| treecode::velocities(&kernel, &pos, &pos, &gamma, treecode::DEFAULT_TOL));
+    let largest = direct.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+    let error = direct
+        .iter()
+        .zip(&tree)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).norm()))
+        / largest;
+    say!(
+        "wake roll-up, {n} vortices: direct sum {:.1} ms, treecode {:.1} ms ({:.1}x), largest difference {error:.1e} of the largest velocity",
+        1e3 * direct_s,
+        1e3 * tree_s,
+        direct_s / tree_s
+    );
+}
+
 /// The cost of a 100 x 80 PIV comparison against the last step of a recording (spec piv.md
 /// 7 G4): the "measurement" is the model's own field, so the whole pipeline runs.
 fn bench_piv(recording: &Path, dir: &Path) -> anyhow::Result<()> {
@@ -1091,18 +1130,19 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
     };
     let mcap = McapSink::create(&dir.join("bench.mcap"), &case.to_toml())?;
     say!(
-        "MCAP sink: {:.3} ms/step in the solver's thread",
+        "MCAP sink: {:.3} ms/step in the writing thread (the solver runs a step ahead on its own)",
         sink_ms(Box::new(mcap))?
     );
     if case.flow.model == undulate::case::FlowKind::Panels {
         bench_piv(&dir.join("bench.mcap"), &dir)?;
+        bench_wake_summation();
     }
     #[cfg(feature = "rerun")]
     {
         use undulate::record::rerun_sink::{RerunSink, Target};
         let rrd = RerunSink::new(&Target::Save(dir.join("bench.rrd")), &case.name)?;
         say!(
-            "Rerun sink (.rrd): {:.3} ms/step in the solver's thread (encoding goes on in the SDK's threads)",
+            "Rerun sink (.rrd): {:.3} ms/step in the writing thread (encoding goes on in the SDK's threads)",
             sink_ms(Box::new(rrd))?
         );
     }

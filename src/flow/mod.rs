@@ -9,6 +9,7 @@ pub mod kernel;
 pub mod loads;
 pub mod panel2d;
 pub mod panels;
+pub mod treecode;
 pub mod wake;
 
 use crate::Vec2;

@@ -1,6 +1,7 @@
 //! The free vortex wake (Section 2.7): shedding, roll-up, amalgamation and truncation.
 
 use super::kernel::Kernel;
+use super::treecode;
 use crate::Vec2;
 
 /// Free point vortices in the order they were shed (oldest first).
@@ -27,8 +28,15 @@ impl Wake {
     }
 
     /// Velocity the wake induces at each target point (V_w of eq 2.21).
+    /// A wake of thousands of vortices is summed by the treecode, to 1e-12 of the direct sum.
     pub fn velocities(&self, kernel: &Kernel, targets: &[Vec2]) -> Vec<Vec2> {
-        kernel.velocities(targets, &self.pos, &self.gamma)
+        treecode::velocities(
+            kernel,
+            targets,
+            &self.pos,
+            &self.gamma,
+            treecode::DEFAULT_TOL,
+        )
     }
 
     /// Total circulation in the wake.
