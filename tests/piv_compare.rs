@@ -306,27 +306,19 @@ fn outputs_and_errors() {
     write_pivlab(&synthetic_piv(&snap, Some((7, 0.02)), true), &file);
     let out = dir.path().join("out");
     let rrd = dir.path().join("c.rrd");
-    let at = format!("{},{}", AT[0], AT[1]);
-    let base = [
+    let head = [
         "piv",
         "compare",
         rec.to_str().unwrap(),
         file.to_str().unwrap(),
-        "--length",
-        "0.1",
-        "--speed",
-        "0.2",
-        "--flow",
-        "flume",
-        "--direction",
-        "+x",
-        "--mirror",
-        "--at",
-        &at,
-        "--step",
-        "160",
     ];
-    let mut args = base.to_vec();
+    let flags = mapping_flags(AT);
+    let base: Vec<&str> = head
+        .into_iter()
+        .chain(flags.iter().map(String::as_str))
+        .chain(["--step", "160"])
+        .collect();
+    let mut args = base.clone();
     args.extend([
         "--out",
         out.to_str().unwrap(),

@@ -5,17 +5,15 @@
 //! order, in place (the group keeps its length, so no offset moves), and renews the summary
 //! CRC in the footer.
 
+use super::reader::{FOOTER_LEN, OP_CHANNEL, OP_FOOTER, OP_SCHEMA, RECORD_HEAD};
 use std::fs::File;
 use std::io::{Read, Seek, SeekFrom, Write};
 
-const OP_FOOTER: u8 = 0x02;
-const OP_SCHEMA: u8 = 0x03;
-const OP_CHANNEL: u8 = 0x04;
 /// Opcode and length of a record.
-const HEAD: usize = 9;
-/// The footer record (head, summary start, summary offset start, summary CRC) and the
-/// closing magic.
-const FOOTER: usize = HEAD + 20;
+const HEAD: usize = RECORD_HEAD as usize;
+/// The footer record (head, summary start, summary offset start, summary CRC).
+const FOOTER: usize = FOOTER_LEN as usize;
+/// The closing magic.
 const MAGIC: usize = 8;
 
 /// Sorts the summary's schema and channel records by id in the finished MCAP `file` (open

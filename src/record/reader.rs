@@ -20,17 +20,17 @@ use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 const OP_HEADER: u8 = 0x01;
-const OP_FOOTER: u8 = 0x02;
-const OP_SCHEMA: u8 = 0x03;
-const OP_CHANNEL: u8 = 0x04;
+pub(super) const OP_FOOTER: u8 = 0x02;
+pub(super) const OP_SCHEMA: u8 = 0x03;
+pub(super) const OP_CHANNEL: u8 = 0x04;
 const OP_MESSAGE: u8 = 0x05;
 const OP_CHUNK: u8 = 0x06;
 const OP_METADATA: u8 = 0x0C;
 const OP_DATA_END: u8 = 0x0F;
 /// Opcode and length of a record.
-const RECORD_HEAD: u64 = 9;
+pub(super) const RECORD_HEAD: u64 = 9;
 /// A footer record: head, summary start, summary offset start, summary CRC.
-const FOOTER_LEN: u64 = RECORD_HEAD + 20;
+pub(super) const FOOTER_LEN: u64 = RECORD_HEAD + 20;
 /// The most a chunk may claim to decompress to, per compressed byte. zstd and lz4 on this
 /// program's JSON give 3 to 10; a claim beyond 1024 is damage, not data (an upper bound on
 /// the memory one chunk can take: 1024 times the file's length at the very most).
