@@ -13,7 +13,7 @@ use undulate::field::output::Field;
 use undulate::field::{FrameKind, GridSpec, Sampling, Snapshot, StepSelector};
 use undulate::piv::cli::{InputError, PivCommand};
 use undulate::record::mcap_sink::{McapSink, WriteFailed};
-use undulate::record::reader::{Recording, export_csv};
+use undulate::record::reader::{ReadError, Recording, export_csv};
 use undulate::record::{Sink, topics};
 use undulate::sim::{Checkpoint, Checkpoints, RunOutcome, Simulation};
 
@@ -440,10 +440,17 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                 })?),
                 _ => None,
             };
-            let rec = open_recording(&recording)?;
-            let snap = Snapshot::from_recording(&rec, when.selector())
+            must_exist(&recording)?;
+            // The reader's own errors (a damaged file) are exit 1, as for every command.
+            let snap = Snapshot::open(&recording, when.selector())
                 .and_then(|s| s.check_frame(frame).map(|()| s))
-                .map_err(|e| UsageError(format!("{}: {e:#}", recording.display())))?;
+                .map_err(|e| {
+                    if e.is::<ReadError>() {
+                        e
+                    } else {
+                        UsageError(format!("{}: {e:#}", recording.display())).into()
+                    }
+                })?;
             let field = match (&like, grid) {
                 (Some(piv), _) => undulate::piv::cli::field_like(
                     &snap,
@@ -512,6 +519,12 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
 /// Opens a recording for reading. A file that is not a readable recording (empty, not MCAP,
 /// foreign, damaged or truncated) is exit code 1, with the same words from every command.
 fn open_recording(file: &Path) -> anyhow::Result<Recording> {
+    must_exist(file)?;
+    Recording::open(file)
+}
+
+/// A missing recording is a usage error (exit 2), with a word on a killed run's leftover.
+fn must_exist(file: &Path) -> anyhow::Result<()> {
     if !file.exists() {
         return Err(UsageError(format!(
             "no such file: {}{}",
@@ -520,7 +533,7 @@ fn open_recording(file: &Path) -> anyhow::Result<Recording> {
         ))
         .into());
     }
-    Recording::open(file)
+    Ok(())
 }
 
 /// A run killed before it closed its recording leaves it in `.<name>.<pid>.partial` beside
@@ -1002,7 +1015,7 @@ fn bench_piv(recording: &Path, dir: &Path) -> anyhow::Result<()> {
     use undulate::piv::grid::{Grid, VectorField};
     use undulate::piv::map::{Direction, Flow, Mapping, Origin};
     let start = Instant::now();
-    let snap = Snapshot::from_recording(&Recording::open(recording)?, StepSelector::Last)?;
+    let snap = Snapshot::open(recording, StepSelector::Last)?;
     let read = start.elapsed().as_secs_f64();
     let (nose_x, nose_z) = (snap.body.x[0], snap.body.z[0]);
     let x: Vec<f64> = (0..100).map(|i| nose_x - 0.2 + 0.022 * i as f64).collect();

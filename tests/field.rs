@@ -226,3 +226,34 @@ fn single_rankine_vortex() {
     let above = snap.velocity(&[Vec2::new(0.3, 0.0)], FrameKind::Lab, Sampling::Solver)[0];
     assert!(above.x > 0.0, "{above:?}");
 }
+
+/// A snapshot read in one walk of the file (`Snapshot::open`) is the one the index-then-read
+/// path gives, for a step number, a time (midway between two complete steps), the
+/// last step, and a thinned wake schedule where only some steps are complete.
+#[test]
+fn one_walk_snapshot_equals_the_indexed_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = record(
+        "pitch-heave",
+        dir.path(),
+        &["time.periods=1", "output.wake_every=7"],
+    );
+    let rec = Recording::open(&path).unwrap();
+    let dt = 1.0 / 160.0;
+    for which in [
+        StepSelector::Step(71),
+        StepSelector::Time(74.5 * dt),
+        StepSelector::Time(0.0),
+        StepSelector::Last,
+    ] {
+        let a = Snapshot::open(&path, which).unwrap();
+        let b = Snapshot::from_recording(&rec, which).unwrap();
+        assert_eq!((a.step, a.t), (b.step, b.t), "{which:?}");
+        assert_eq!(a.body.x, b.body.x, "{which:?}");
+        assert_eq!(a.loads.gamma, b.loads.gamma, "{which:?}");
+        assert_eq!(a.wake.gamma, b.wake.gamma, "{which:?}");
+        assert_eq!(a.recoil, b.recoil, "{which:?}");
+    }
+    let err = Snapshot::open(&path, StepSelector::Step(70)).unwrap_err();
+    assert!(format!("{err:#}").contains("--step 70"), "{err:#}");
+}

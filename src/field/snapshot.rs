@@ -85,6 +85,71 @@ impl Snapshot {
         Ok(one.pop().expect("one selector, one snapshot"))
     }
 
+    /// The step of the recording at `path` chosen by `which`, verified and read in one walk
+    /// of the file; a phase takes a second walk (the tail track comes first).
+    pub fn open(path: &std::path::Path, which: StepSelector) -> anyhow::Result<Snapshot> {
+        if matches!(
+            which,
+            StepSelector::Phase { .. } | StepSelector::RecentPhase { .. }
+        ) {
+            return Self::from_recording(&Recording::open(path)?, which);
+        }
+        let mut ix = Indexer::new(false);
+        let mut reading = Held::default();
+        let mut kept: Option<Held> = None;
+        // The first complete step nearest in time wins, as in `choose`.
+        let mut consider = |h: Held| {
+            if !h.complete() {
+                return;
+            }
+            let better = match (which, &kept) {
+                (StepSelector::Step(n), _) => h.step == n,
+                (StepSelector::Time(t), Some(k)) => (h.t - t).abs() < (k.t - t).abs(),
+                _ => true,
+            };
+            if better {
+                kept = Some(h);
+            }
+        };
+        Recording::open_with(path, |item| {
+            ix.see(&item)?;
+            let Item::Message {
+                topic,
+                data,
+                log_time,
+                ..
+            } = item
+            else {
+                return Ok(());
+            };
+            if !matches!(topic, "/body" | "/loads" | "/wake" | "/recoil") {
+                return Ok(());
+            }
+            let step = step_of(data)?;
+            if step != reading.step {
+                consider(std::mem::replace(
+                    &mut reading,
+                    Held {
+                        step,
+                        t: log_time as f64 * 1e-9,
+                        ..Default::default()
+                    },
+                ));
+            }
+            if !matches!(which, StepSelector::Step(n) if n != step) {
+                reading.messages.push((topic.to_string(), data.to_vec()));
+            }
+            Ok(())
+        })?;
+        consider(reading);
+        let case = Self::flow_case(Self::case_from(ix.toml.as_deref())?)?;
+        let step = Self::choose(&ix.index, which)?;
+        let held = kept
+            .filter(|h| h.step == step)
+            .with_context(|| format!("step {step} vanished from the recording"))?;
+        held.assemble(&case)
+    }
+
     /// The steps of `rec` chosen by each of `which`, in that order, from one index walk and
     /// one read of the chosen steps' messages.
     pub fn from_recording_many(
@@ -245,56 +310,12 @@ impl Snapshot {
         })
     }
 
-    /// Steps of the recording with their times (from the messages' log times) and, when
-    /// `tail` is asked for (phase selection), the tail's lateral position, the only reason to
-    /// parse a whole `/body` message here.
-    /// The `case` metadata's text is picked up on the same walk.
+    /// Steps of the recording with their times and, when `tail` is asked for, the tail's
+    /// lateral position (see [`Indexer`]); the `case` metadata's text, from the same walk.
     fn index(rec: &Recording, tail: bool) -> anyhow::Result<(Vec<StepIndex>, Option<String>)> {
-        #[derive(serde::Deserialize)]
-        struct Lateral {
-            z: Vec<f64>,
-        }
-        let mut index: Vec<StepIndex> = Vec::new();
-        let mut toml = None;
-        rec.for_each(|item| {
-            let Item::Message {
-                topic,
-                data,
-                log_time,
-                ..
-            } = item
-            else {
-                if let Item::Metadata("case", meta) = item {
-                    toml = meta.get("toml").cloned();
-                }
-                return Ok(());
-            };
-            if !matches!(topic, "/body" | "/loads" | "/wake") {
-                return Ok(());
-            }
-            let step = step_of(data)?;
-            if index.last().is_none_or(|s| s.step != step) {
-                index.push(StepIndex {
-                    step,
-                    t: log_time as f64 * 1e-9,
-                    ..Default::default()
-                });
-            }
-            let entry = index.last_mut().expect("pushed");
-            match topic {
-                "/body" => {
-                    entry.body = true;
-                    if tail {
-                        let z = serde_json::from_slice::<Lateral>(data)?.z;
-                        entry.tail_z = z.last().copied().unwrap_or(0.0);
-                    }
-                }
-                "/loads" => entry.loads = true,
-                _ => entry.wake = true,
-            }
-            Ok(())
-        })?;
-        Ok((index, toml))
+        let mut ix = Indexer::new(tail);
+        rec.for_each(|item| ix.see(&item))?;
+        Ok((ix.index, ix.toml))
     }
 
     /// The recorded step `which` names (spec 3.5: nearest step in time; phase from the
@@ -351,6 +372,98 @@ impl Snapshot {
                 Ok(nearest(t))
             }
         }
+    }
+}
+
+/// Builds the step index item by item on a walk of a recording: each step's time (from the
+/// messages' log times), which of the needed topics it has and, when `tail` is asked for
+/// (phase selection), the tail's lateral position, the only reason to parse a whole `/body`
+/// message here; and the `case` metadata's text.
+struct Indexer {
+    tail: bool,
+    index: Vec<StepIndex>,
+    toml: Option<String>,
+}
+
+impl Indexer {
+    fn new(tail: bool) -> Self {
+        Indexer {
+            tail,
+            index: Vec::new(),
+            toml: None,
+        }
+    }
+
+    fn see(&mut self, item: &Item) -> anyhow::Result<()> {
+        #[derive(serde::Deserialize)]
+        struct Lateral {
+            z: Vec<f64>,
+        }
+        let &Item::Message {
+            topic,
+            data,
+            log_time,
+            ..
+        } = item
+        else {
+            if let Item::Metadata("case", meta) = item {
+                self.toml = meta.get("toml").cloned();
+            }
+            return Ok(());
+        };
+        if !matches!(topic, "/body" | "/loads" | "/wake") {
+            return Ok(());
+        }
+        let step = step_of(data)?;
+        if self.index.last().is_none_or(|s| s.step != step) {
+            self.index.push(StepIndex {
+                step,
+                t: log_time as f64 * 1e-9,
+                ..Default::default()
+            });
+        }
+        let entry = self.index.last_mut().expect("pushed");
+        match topic {
+            "/body" => {
+                entry.body = true;
+                if self.tail {
+                    let z = serde_json::from_slice::<Lateral>(data)?.z;
+                    entry.tail_z = z.last().copied().unwrap_or(0.0);
+                }
+            }
+            "/loads" => entry.loads = true,
+            _ => entry.wake = true,
+        }
+        Ok(())
+    }
+}
+
+/// The raw messages of one step, held on a walk until it is known whether it is the one.
+#[derive(Default)]
+struct Held {
+    step: u64,
+    t: f64,
+    messages: Vec<(String, Vec<u8>)>,
+}
+
+impl Held {
+    fn has(&self, topic: &str) -> bool {
+        self.messages.iter().any(|(t, _)| t == topic)
+    }
+
+    fn complete(&self) -> bool {
+        ["/body", "/loads", "/wake"].iter().all(|t| self.has(t))
+    }
+
+    fn assemble(self, case: &Case) -> anyhow::Result<Snapshot> {
+        let find = |topic: &str| self.messages.iter().find(|(t, _)| t == topic).map(|m| &m.1);
+        let body = serde_json::from_slice(find("/body").context("no /body")?)?;
+        let loads = serde_json::from_slice(find("/loads").context("no /loads")?)?;
+        let wake = serde_json::from_slice(find("/wake").context("no /wake")?)?;
+        let recoil = find("/recoil")
+            .map(|d| serde_json::from_slice(d))
+            .transpose()?;
+        Snapshot::assemble(case, self.step, body, loads, wake, recoil)
     }
 }
 

@@ -12,7 +12,7 @@ use super::write::Writer;
 use super::{Format, PivField, ReadOptions, read};
 use crate::field::output::Field;
 use crate::field::{FrameKind, Snapshot, StepSelector};
-use crate::record::reader::Recording;
+use crate::record::reader::{ReadError, Recording};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -731,9 +731,9 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
         }
     }
     // A damaged recording is exit 1 with the reader's own words, as for every command.
-    let rec = Recording::open(&args.recording)?;
     let names: Vec<String> = args.files.iter().map(|f| f.display().to_string()).collect();
     if let (Some(bins), Some(phases)) = (args.phase_bins, &phases) {
+        let rec = Recording::open(&args.recording)?;
         let zeros = zeros.expect("phases come from zeros");
         let times = times.expect("phases come from times");
         return compare_bins(
@@ -765,7 +765,7 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
             let [tau0, t_0] = pair("t0", t0)?;
             let tau = times.as_ref().expect("--t0 reads the times")[0];
             let (l, u) = {
-                let case = Snapshot::case_of(&rec)
+                let case = Snapshot::case_of(&Recording::open(&args.recording)?)
                     .map_err(|e| input(format!("{}: {e:#}", args.recording.display())))?;
                 (case.body.l, case.speed())
             };
@@ -774,8 +774,13 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
         }
         _ => (StepSelector::Last, None),
     };
-    let snap = Snapshot::from_recording(&rec, selector)
-        .map_err(|e| input(format!("{}: {e:#}", args.recording.display())))?;
+    let snap = Snapshot::open(&args.recording, selector).map_err(|e| {
+        if e.is::<ReadError>() {
+            e
+        } else {
+            input(format!("{}: {e:#}", args.recording.display()))
+        }
+    })?;
     let mut c = compare::compare(
         &snap,
         &measured,

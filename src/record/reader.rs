@@ -193,7 +193,21 @@ impl Recording {
     /// Opens and verifies a recording: an empty, non-MCAP, foreign or damaged file is a
     /// [`ReadError`].
     pub fn open(path: &Path) -> anyhow::Result<Self> {
-        let scan = Self::scan(path)?;
+        Self::verified(path, Self::scan(path)?)
+    }
+
+    /// Opens and verifies a recording as [`Recording::open`] does, calling `f` with every
+    /// verified item of that one walk of the file (on an error, what `f` saw is incomplete).
+    pub fn open_with(
+        path: &Path,
+        mut f: impl FnMut(Item) -> anyhow::Result<()>,
+    ) -> anyhow::Result<Self> {
+        let scan = walk(path, &mut f)?;
+        Self::verified(path, scan)
+    }
+
+    /// The recording whose walk gave `scan`, unless that found it foreign or damaged.
+    fn verified(path: &Path, scan: Scan) -> anyhow::Result<Self> {
         let name = path.display().to_string();
         if !scan.foreign.is_empty() {
             return Err(ReadError::Foreign {
