@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 use undulate::case::{BUILTIN, Case, CaseError};
 use undulate::field::output::Field;
 use undulate::field::{FrameKind, GridSpec, Sampling, Snapshot, StepSelector};
@@ -145,9 +145,14 @@ enum Command {
         /// Nodes closer than this to the body are invalid (body lengths).
         #[arg(long, default_value_t = 0.02)]
         body_margin: f64,
-        /// Output: .csv or .mcap [default: CSV on standard output].
+        /// Output: .csv or .mcap [default: CSV on standard output, unless the field goes to
+        /// Rerun].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// The field as Rerun entities under field/ (arrows, vorticity image, body), on the
+        /// run's step and sim_time timelines.
+        #[command(flatten)]
+        rerun: RerunArgs,
     },
     /// PIV files: inspect, convert, and compare with a recording's flow field.
     #[command(subcommand)]
@@ -209,22 +214,41 @@ struct RerunArgs {
 }
 
 impl RerunArgs {
+    /// A build without the `rerun` feature refuses every Rerun flag (exit 2).
+    fn supported(&self) -> Result<(), UsageError> {
+        if cfg!(not(feature = "rerun"))
+            && (self.rerun || self.rerun_connect.is_some() || self.rrd.is_some())
+        {
+            return Err(UsageError(
+                "this build has no Rerun support (built without the `rerun` feature)".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The viewers asked for: a spawned one, one at a gRPC URL.
+    #[cfg(feature = "rerun")]
+    fn live(&self) -> impl Iterator<Item = undulate::record::rerun_sink::Target> + '_ {
+        use undulate::record::rerun_sink::Target;
+        self.rerun
+            .then_some(Target::Spawn)
+            .into_iter()
+            .chain(self.rerun_connect.clone().map(Target::Connect))
+    }
+
     /// The Rerun sinks asked for. A viewer that cannot be reached is a warning: the run goes
     /// on without it. A .rrd that cannot be created is an error.
     fn sinks(&self, case_name: &str) -> anyhow::Result<Vec<Box<dyn Sink>>> {
+        self.supported()?;
         #[cfg(feature = "rerun")]
         {
             use undulate::record::rerun_sink::{RerunSink, Target};
             let mut out: Vec<Box<dyn Sink>> = Vec::new();
-            let live = self
-                .rerun
-                .then_some(Target::Spawn)
-                .into_iter()
-                .chain(self.rerun_connect.clone().map(Target::Connect));
+            use std::time::Duration;
             use undulate::record::detached::{Detached, WhenFull};
             // A viewer may fall behind and lose steps, never hold the run; a file gets every
             // step. Both run on threads of their own.
-            for target in live {
+            for target in self.live() {
                 match RerunSink::new(&target, case_name) {
                     Ok(s) => out.push(Box::new(Detached::new(
                         "the Rerun viewer",
@@ -249,14 +273,31 @@ impl RerunArgs {
         #[cfg(not(feature = "rerun"))]
         {
             let _ = case_name;
-            if self.rerun || self.rerun_connect.is_some() || self.rrd.is_some() {
-                return Err(UsageError(
-                    "this build has no Rerun support (built without the `rerun` feature)".into(),
-                )
-                .into());
-            }
             Ok(Vec::new())
         }
+    }
+
+    /// Sends a sampled field and the body outline to the Rerun targets asked for (spec
+    /// piv.md 6, `field --rrd`), as `sinks` treats them: an unreachable viewer is a warning,
+    /// a .rrd that cannot be written an error.
+    fn log_field(&self, field: &Field, body: &[undulate::Vec2], name: &str) -> anyhow::Result<()> {
+        self.supported()?;
+        #[cfg(feature = "rerun")]
+        {
+            use undulate::field::rerun_out::log;
+            use undulate::record::rerun_sink::Target;
+            for target in self.live() {
+                if let Err(e) = log(field, body, &target, name) {
+                    eprintln!("warning: {e:#}; the field is not shown");
+                }
+            }
+            if let Some(path) = &self.rrd {
+                log(field, body, &Target::Save(path.clone()), name)?;
+            }
+        }
+        #[cfg(not(feature = "rerun"))]
+        let _ = (field, body, name);
+        Ok(())
     }
 }
 
@@ -422,11 +463,15 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             eval_core,
             body_margin,
             out,
+            rerun,
         } => {
-            if let Some(out) = &out {
-                let mut inputs = vec![recording.clone()];
-                inputs.extend(like.clone());
-                not_an_input("--out", out, &inputs)?;
+            rerun.supported()?;
+            let mut inputs = vec![recording.clone()];
+            inputs.extend(like.clone());
+            for (flag, path) in [("--out", &out), ("--rrd", &rerun.rrd)] {
+                if let Some(path) = path {
+                    not_an_input(flag, path, &inputs)?;
+                }
             }
             if like.is_some() && (frame != FrameKind::Lab || eval_core.is_some()) {
                 return Err(UsageError(
@@ -444,7 +489,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             let snap = Snapshot::from_recording(&rec, when.selector())
                 .and_then(|s| s.check_frame(frame).map(|()| s))
                 .map_err(|e| UsageError(format!("{}: {e:#}", recording.display())))?;
-            let field = match (&like, grid) {
+            let (field, body) = match (&like, grid) {
                 (Some(piv), _) => undulate::piv::cli::field_like(
                     &snap,
                     piv,
@@ -464,10 +509,28 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                             wz: 2.0 * (grid.z[1] - grid.z[0]),
                         },
                     };
-                    Field::sample(&snap, &grid.x, &grid.z, frame, sampling, body_margin)
+                    (
+                        Field::sample(&snap, &grid.x, &grid.z, frame, sampling, body_margin),
+                        snap.body_outline(frame),
+                    )
                 }
                 (None, None) => unreachable!("clap requires --grid or --like"),
             };
+            let to_rerun = rerun.rerun || rerun.rerun_connect.is_some() || rerun.rrd.is_some();
+            if to_rerun {
+                let name = recording
+                    .file_stem()
+                    .map_or("field".into(), |s| s.to_string_lossy());
+                rerun.log_field(&field, &body, &name)?;
+                if let Some(path) = &rerun.rrd {
+                    say!(
+                        "wrote {} (step {}, t = {})",
+                        path.display(),
+                        field.step,
+                        field.t
+                    );
+                }
+            }
             match out {
                 Some(path) if path.extension().is_some_and(|e| e == "mcap") => {
                     field.write_mcap(&path, &recording.display().to_string())?;
@@ -492,6 +555,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                         field.t
                     );
                 }
+                None if to_rerun => {}
                 None => match field.write_csv(&mut std::io::stdout().lock()) {
                     Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
                     r => r?,

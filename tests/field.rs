@@ -226,3 +226,129 @@ fn single_rankine_vortex() {
     let above = snap.velocity(&[Vec2::new(0.3, 0.0)], FrameKind::Lab, Sampling::Solver)[0];
     assert!(above.x > 0.0, "{above:?}");
 }
+
+/// Spec 6 `field --rrd`: the sampled field as Rerun entities under field/ on the run's
+/// timelines: one arrow per valid node from (x, -z) along scale (u, -w), the longest 1.5
+/// spacings long, the vorticity image one pixel per node, the body outline; the CSV written
+/// beside it holds the same field.
+#[test]
+fn field_as_rerun_entities() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = record("wagner", dir.path(), &["time.steps=20"]);
+    let (csv, rrd) = (dir.path().join("f.csv"), dir.path().join("f.rrd"));
+    let grid = "-0.5:1.5:0.25,-0.5:0.5:0.25";
+    let args = [
+        "field",
+        path.to_str().unwrap(),
+        "--step",
+        "20",
+        "--grid",
+        grid,
+        "--eval-core",
+        "solver",
+        "--out",
+        csv.to_str().unwrap(),
+        "--rrd",
+        rrd.to_str().unwrap(),
+    ];
+    let o = undulate(&args);
+    if !cfg!(feature = "rerun") {
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        return;
+    }
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Without --out the field goes to Rerun only: no CSV on standard output.
+    let quiet = undulate(
+        &args[..8]
+            .iter()
+            .chain(&args[10..])
+            .copied()
+            .collect::<Vec<_>>(),
+    );
+    let said = String::from_utf8_lossy(&quiet.stdout);
+    assert!(
+        quiet.status.success() && !said.contains("x,z,u,w"),
+        "{said}"
+    );
+    if !common::required(common::python_has("rerun"), "Python rerun-sdk==0.36.3") {
+        return;
+    }
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 9 * 5);
+    let valid: Vec<&Vec<f64>> = rows.iter().filter(|r| r[5] == 1.0).collect();
+    assert!(valid.len() >= 20, "{} valid nodes", valid.len());
+    let o = std::process::Command::new("python3")
+        .args(["tests/python/read_rrd.py", rrd.to_str().unwrap()])
+        .args(["/field/velocity", "/field/vorticity", "/field/body"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let last = &report["last"];
+    for e in ["/field/velocity", "/field/vorticity", "/field/body"] {
+        assert_eq!(report["entities"][e]["steps"][0], 20, "{e}: {report}");
+        assert_eq!(last[e]["sim_time"], 400_000_000, "{e}: t = 0.4");
+    }
+    let pairs = |v: &serde_json::Value| -> Vec<[f64; 2]> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+            .collect()
+    };
+    let origins = pairs(&last["/field/velocity"]["Arrows2D:origins"]);
+    let vectors = pairs(&last["/field/velocity"]["Arrows2D:vectors"]);
+    assert_eq!((origins.len(), vectors.len()), (valid.len(), valid.len()));
+    let peak = valid.iter().map(|r| r[2].hypot(r[3])).fold(0.0, f64::max);
+    let scale = 1.5 * 0.25 / peak;
+    for (k, r) in valid.iter().enumerate() {
+        assert_eq!(
+            origins[k],
+            [r[0] as f32 as f64, -r[1] as f32 as f64],
+            "node {k}"
+        );
+        for (got, want) in vectors[k].iter().zip([scale * r[2], -scale * r[3]]) {
+            assert!(
+                (got - want).abs() <= 1e-6 * peak * scale,
+                "node {k}: {got} {want}"
+            );
+        }
+    }
+    let format = &last["/field/vorticity"]["Image:format"][0];
+    assert_eq!(
+        (format["width"].as_u64(), format["height"].as_u64()),
+        (Some(9), Some(5))
+    );
+    assert_eq!(
+        last["/field/vorticity"]["Image:buffer"][0]
+            .as_array()
+            .unwrap()
+            .len(),
+        3 * 9 * 5
+    );
+    assert_eq!(
+        pairs(
+            &last["/field/vorticity"]["Transform3D:translation"][0]
+                .as_array()
+                .map(|t| serde_json::json!([[t[0], t[1]]]))
+                .unwrap()
+        )[0],
+        [-0.625, -0.625],
+        "corner half a spacing outside (x0, -z1)"
+    );
+    let snap =
+        Snapshot::from_recording(&Recording::open(&path).unwrap(), StepSelector::Step(20)).unwrap();
+    let strip = pairs(&last["/field/body"]["LineStrips2D:strips"][0]);
+    assert_eq!(strip.len(), snap.body.x.len());
+    assert_eq!(
+        strip[0],
+        [snap.body.x[0] as f32 as f64, -snap.body.z[0] as f32 as f64]
+    );
+}

@@ -1,9 +1,11 @@
 //! The simulated flow field (spec piv.md 3): velocity and vorticity on any points at a
 //! recorded step, in the lab, swimming or body frame, sampled at points or averaged over a
-//! PIV interrogation window.
+//! PIV interrogation window; as CSV, an MCAP `/field` or Rerun entities.
 
 pub mod box_average;
 pub mod output;
+#[cfg(feature = "rerun")]
+pub mod rerun_out;
 pub mod snapshot;
 
 pub use snapshot::{Snapshot, StepSelector};

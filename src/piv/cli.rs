@@ -936,7 +936,8 @@ fn compare_bins(
 /// coordinates and units: x, y in m (y up, the axes `--at` is given in), u, v in m/s as the
 /// PIV sees them (a flume's stream included), omega counter-clockwise in 1/s. Nodes within
 /// `body_margin` (body lengths) of the body are invalid. `window` is the interrogation
-/// window in m [default: twice the grid spacing].
+/// window in m [default: twice the grid spacing]. With the field, the body outline in the
+/// same coordinates.
 pub fn field_like(
     snap: &Snapshot,
     like: &Path,
@@ -944,7 +945,7 @@ pub fn field_like(
     map: &MapArgs,
     window: Option<f64>,
     body_margin: f64,
-) -> anyhow::Result<Field> {
+) -> anyhow::Result<(Field, Vec<crate::Vec2>)> {
     let map = map.mapping()?;
     let piv = VectorField::from(&read.read(like, true)?);
     let settings = Settings {
@@ -966,7 +967,9 @@ pub fn field_like(
     let omega = model.window_vorticity();
     let keep = |v: f64, k: usize| if model.mask[k] { v + 0.0 } else { 0.0 };
     let scale = map.length / snap.case.body.l;
-    Ok(Field {
+    let at = crate::Vec2::new(map.at[0], map.at[1]);
+    let body = model.body.iter().map(|&p| at + scale * p).collect();
+    let field = Field {
         step: snap.step,
         t: snap.t,
         frame: "piv".into(),
@@ -986,7 +989,8 @@ pub fn field_like(
             .map(|(k, w)| keep(w * to_piv, k))
             .collect(),
         valid: model.mask.iter().map(|&v| u8::from(v)).collect(),
-    })
+    };
+    Ok((field, body))
 }
 
 /// The comparison to Rerun, if asked for.

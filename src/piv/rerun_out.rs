@@ -39,19 +39,7 @@ pub fn log(c: &Comparison, target: &Target, name: &str) -> anyhow::Result<()> {
     rec.set_time_sequence("step", c.step as i64);
     rec.set_duration_secs("sim_time", c.t);
     let e = &c.measured;
-    let spacing = (e.grid.x[e.grid.nx() - 1] - e.grid.x[0]) / (e.grid.nx() - 1) as f64;
-    let peak =
-        e.u.iter()
-            .zip(&e.v)
-            .zip(&e.valid)
-            .filter(|(_, ok)| **ok)
-            .map(|((u, v), _)| u.hypot(*v))
-            .fold(0.0, f64::max);
-    let scale = if peak > 0.0 {
-        1.5 * spacing / peak
-    } else {
-        1.0
-    };
+    let scale = arrow_scale(e);
     let diff = VectorField {
         grid: e.grid.clone(),
         u: c.simulated.u.iter().zip(&e.u).map(|(s, e)| s - e).collect(),
@@ -74,17 +62,7 @@ pub fn log(c: &Comparison, target: &Target, name: &str) -> anyhow::Result<()> {
                 .with_colors([rerun::Color::from_rgb(colour[0], colour[1], colour[2])]),
         )?;
     }
-    let range = [&c.omega_measured, &c.omega_simulated]
-        .iter()
-        .flat_map(|w| {
-            w.values
-                .iter()
-                .zip(&w.valid)
-                .filter(|(_, ok)| **ok)
-                .map(|(v, _)| v.abs())
-        })
-        .fold(0.0, f64::max)
-        .max(f64::MIN_POSITIVE);
+    let range = vorticity_range(&[&c.omega_measured, &c.omega_simulated]);
     for (path, w) in [
         (VORTICITY_MEASURED, &c.omega_measured),
         (VORTICITY_SIMULATED, &c.omega_simulated),
@@ -114,8 +92,40 @@ pub fn log(c: &Comparison, target: &Target, name: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The arrow scale that draws the field's longest valid vector 1.5 grid spacings long.
+pub(crate) fn arrow_scale(f: &VectorField) -> f64 {
+    let spacing = (f.grid.x[f.grid.nx() - 1] - f.grid.x[0]) / (f.grid.nx() - 1) as f64;
+    let peak =
+        f.u.iter()
+            .zip(&f.v)
+            .zip(&f.valid)
+            .filter(|(_, ok)| **ok)
+            .map(|((u, v), _)| u.hypot(*v))
+            .fold(0.0, f64::max);
+    if peak > 0.0 {
+        1.5 * spacing / peak
+    } else {
+        1.0
+    }
+}
+
+/// The largest valid |omega| of `fields`, the half-range of their common colour map.
+pub(crate) fn vorticity_range(fields: &[&ScalarField]) -> f64 {
+    fields
+        .iter()
+        .flat_map(|w| {
+            w.values
+                .iter()
+                .zip(&w.valid)
+                .filter(|(_, ok)| **ok)
+                .map(|(v, _)| v.abs())
+        })
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE)
+}
+
 /// Valid vectors as arrows from their nodes (y = -eta).
-fn arrows(f: &VectorField, scale: f64) -> rerun::Arrows2D {
+pub(crate) fn arrows(f: &VectorField, scale: f64) -> rerun::Arrows2D {
     let (mut origins, mut vectors) = (Vec::new(), Vec::new());
     for k in (0..f.u.len()).filter(|&k| f.valid[k]) {
         let (x, y) = f.grid.position(k);
@@ -127,7 +137,7 @@ fn arrows(f: &VectorField, scale: f64) -> rerun::Arrows2D {
 
 /// Vorticity as an RGB image (diverging map over +-range, invalid grey), one pixel per node,
 /// with the transform that lays the pixels on the nodes (row 0 at the top, the largest eta).
-fn vorticity_image(w: &ScalarField, range: f64) -> (rerun::Image, rerun::Transform3D) {
+pub(crate) fn vorticity_image(w: &ScalarField, range: f64) -> (rerun::Image, rerun::Transform3D) {
     let g = &w.grid;
     let (nx, ny) = (g.nx(), g.ny());
     let mut bytes = Vec::with_capacity(3 * nx * ny);

@@ -2,7 +2,8 @@
 entity the number of rows and the steps logged, the coefficients/cl and coefficients/cd values
 in step order, and
 a digest of each entity's data (row ids and wall-clock log_time left out, so a live run, a
-streamed copy and a replay can be compared)."""
+streamed copy and a replay can be compared). Entity paths given after the file also have their
+columns at their last step reported whole (its rows merged), under "last"."""
 import hashlib
 import json
 import sys
@@ -30,7 +31,7 @@ for chunk in rr.experimental.RrdReader(sys.argv[1]).stream():
     for i in range(batch.num_rows):
         rows[str(chunk.entity_path)].append({n: columns[n][i] for n in names})
 
-report = {"entities": {}, "digest": {}, "cl": [], "cd": []}
+report = {"entities": {}, "digest": {}, "cl": [], "cd": [], "last": {}}
 for path, entity_rows in rows.items():
     entity_rows.sort(key=lambda r: r["step"])
     report["entities"][path] = {
@@ -42,4 +43,10 @@ for path, entity_rows in rows.items():
     for name in ("cl", "cd"):
         if path == f"/coefficients/{name}":
             report[name] = [r["Scalars:scalars"][0] for r in entity_rows]
+    if path in sys.argv[2:]:
+        last = {}
+        for r in entity_rows:
+            if r["step"] == entity_rows[-1]["step"]:
+                last.update({k: v for k, v in r.items() if v is not None})
+        report["last"][path] = last
 print(json.dumps(report))
