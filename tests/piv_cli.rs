@@ -138,3 +138,31 @@ fn convert_round_trips() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Spec 2.6: `piv inspect` reports a MAT 7.3 cell array's frame and frame count;
+/// `--piv-frame` past the last is exit 2 on one line naming the flag and the range.
+#[cfg(feature = "hdf5")]
+#[test]
+fn mat73_cell_frames_from_the_command_line() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/piv/pivlab-v73-cells.mat"
+    );
+    let o = undulate(&["piv", "inspect", "--json", "--piv-frame", "2", file]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let r = report.as_array().map_or(&report, |a| &a[0]);
+    assert_eq!(
+        (r["frame"].as_u64(), r["header"]["frames"].as_str()),
+        (Some(2), Some("3")),
+        "{r}"
+    );
+    let o = undulate(&["piv", "inspect", "--piv-frame", "5", file]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.trim().lines().count() == 1
+            && err.contains("--piv-frame 5: the file holds 3 frames (0 to 2)"),
+        "{err}"
+    );
+}

@@ -660,3 +660,55 @@ fn a3_a5_hdf5_files() {
     );
     eprintln!("pivpy-intertest.nc: {}", Inspection::of(&nc));
 }
+
+/// Spec 2.6, 7 A5: PIVlab's all-frames MAT 7.3 export ({3 x 1} cell arrays of object
+/// references into `#refs#`, tests/data/piv/make_mat73_cells.py): each cell one frame, exact
+/// against the generator's formulas; the empty smoothed stage passed over for the filtered
+/// one; a frame past the last refused naming --piv-frame and the range.
+#[cfg(feature = "hdf5")]
+#[test]
+fn a5_mat73_cell_arrays_are_frames() {
+    let file = fixture("pivlab-v73-cells.mat");
+    let opts = |k| ReadOptions {
+        y_down: Some(false),
+        frame: Some(k),
+        ..Default::default()
+    };
+    for k in 0..3 {
+        let m = read(&file, &opts(k)).unwrap_or_else(|e| panic!("frame {k}: {e}"));
+        let f = k as f64;
+        assert_eq!(m.x, [4.0, 7.0, 10.0, 13.0, 16.0], "frame {k}");
+        assert_eq!(m.y, [4.0, 7.0, 10.0, 13.0], "frame {k}");
+        assert_eq!(
+            (m.source.frame, m.source.aux["frames"].as_str()),
+            (Some(k as u64), "3")
+        );
+        for iy in 0..4 {
+            for ix in 0..5 {
+                let at = iy * 5 + ix;
+                let (x, y) = (m.x[ix], m.y[iy]);
+                let tv = if (iy, ix) == (k, k + 1) {
+                    0
+                } else if (iy, ix) == (3, k) {
+                    2
+                } else {
+                    1
+                };
+                assert_eq!(
+                    (m.flag[at], m.valid[at]),
+                    (tv, tv != 0),
+                    "frame {k} ({ix}, {iy})"
+                );
+                if tv != 0 {
+                    assert_eq!(m.u[at], 0.01 * x + 0.001 * y + f + 0.5, "frame {k} u");
+                    assert_eq!(m.v[at], -0.02 * x + 0.1 * f, "frame {k} v");
+                }
+            }
+        }
+    }
+    let past = err(&file, &opts(3));
+    assert!(
+        past.contains("--piv-frame 3: the file holds 3 frames (0 to 2)"),
+        "{past}"
+    );
+}
