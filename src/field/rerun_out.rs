@@ -9,7 +9,7 @@ use crate::Vec2;
 use crate::piv::grid::{Grid, ScalarField, VectorField};
 use crate::piv::rerun_out::{arrow_scale, arrows, vorticity_image, vorticity_range};
 use crate::record::rerun_sink::{RerunSink, Target};
-use rerun::blueprint::{Blueprint, BlueprintActivation, Spatial2DView};
+use rerun::blueprint::{Blueprint, Spatial2DView};
 
 /// Entity paths, as the blueprint and the tests know them.
 pub mod entity {
@@ -21,14 +21,7 @@ pub mod entity {
 /// Streams `f` and the body outline `body` (in the field's coordinates) to `target`.
 pub fn log(f: &Field, body: &[Vec2], target: &Target, name: &str) -> anyhow::Result<()> {
     use entity::*;
-    let rec = RerunSink::stream(target, name)?;
-    layout().send(
-        &rec,
-        BlueprintActivation {
-            make_active: true,
-            make_default: true,
-        },
-    )?;
+    let rec = RerunSink::stream_with_layout(target, name, layout())?;
     rec.set_time_sequence("step", f.step as i64);
     rec.set_duration_secs("sim_time", f.t);
     let grid = Grid {

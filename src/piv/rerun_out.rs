@@ -6,9 +6,7 @@
 use super::compare::{Comparison, Vortex};
 use super::grid::{ScalarField, VectorField};
 use crate::record::rerun_sink::{RerunSink, Target};
-use rerun::blueprint::{
-    Blueprint, BlueprintActivation, Horizontal, Spatial2DView, TimeSeriesView, Vertical,
-};
+use rerun::blueprint::{Blueprint, Horizontal, Spatial2DView, TimeSeriesView, Vertical};
 
 /// Entity paths, as the blueprint and the tests know them.
 pub mod entity {
@@ -28,14 +26,7 @@ pub mod entity {
 /// Streams `c` to `target` (a viewer or a .rrd file).
 pub fn log(c: &Comparison, target: &Target, name: &str) -> anyhow::Result<()> {
     use entity::*;
-    let rec = RerunSink::stream(target, name)?;
-    layout().send(
-        &rec,
-        BlueprintActivation {
-            make_active: true,
-            make_default: true,
-        },
-    )?;
+    let rec = RerunSink::stream_with_layout(target, name, layout())?;
     rec.set_time_sequence("step", c.step as i64);
     rec.set_duration_secs("sim_time", c.t);
     let e = &c.measured;

@@ -92,15 +92,25 @@ impl RerunSink {
 
     /// The sink of a run, with the run's blueprint.
     pub fn new(target: &Target, case_name: &str) -> anyhow::Result<Self> {
-        let rec = Self::stream(target, case_name)?;
-        layout().send(
+        let rec = Self::stream_with_layout(target, case_name, layout())?;
+        Ok(RerunSink { rec, broken: false })
+    }
+
+    /// A stream to `target` with `blueprint` as its active and default layout.
+    pub fn stream_with_layout(
+        target: &Target,
+        name: &str,
+        blueprint: Blueprint,
+    ) -> anyhow::Result<rerun::RecordingStream> {
+        let rec = Self::stream(target, name)?;
+        blueprint.send(
             &rec,
             BlueprintActivation {
                 make_active: true,
                 make_default: true,
             },
         )?;
-        Ok(RerunSink { rec, broken: false })
+        Ok(rec)
     }
 
     fn log_step(&self, r: &StepRecord, due: &Due) -> anyhow::Result<()> {
