@@ -28,22 +28,8 @@ fn sigterm_and_sighup_close_the_recording() {
             .spawn()
             .unwrap();
         std::thread::sleep(Duration::from_millis(1500));
-        let sent = Command::new("kill")
-            .args([format!("-{signal}"), child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(sent.success());
-        let started = Instant::now();
-        let status = loop {
-            if let Some(s) = child.try_wait().unwrap() {
-                break s;
-            }
-            assert!(
-                started.elapsed() < Duration::from_secs(30),
-                "SIG{signal} ignored"
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        };
+        send(&child, signal);
+        let (status, _) = exit_within(&mut child, Duration::from_secs(30));
         assert_eq!(status.code(), Some(130), "SIG{signal}");
         let n = loads_count(&out);
         println!("SIG{signal}: recording of {n} steps kept");
@@ -335,6 +321,15 @@ fn a_huge_run_says_what_it_needs_first() {
     );
 }
 
+/// Sends SIG`signal` (TERM, HUP) to `child`.
+fn send(child: &std::process::Child, signal: &str) {
+    let sent = Command::new("kill")
+        .args([format!("-{signal}"), child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+}
+
 /// Waits for `child` at most `limit`; its exit status and the time it took.
 fn exit_within(
     child: &mut std::process::Child,
@@ -371,11 +366,7 @@ fn a_stop_request_does_not_wait_for_a_long_step() {
     // 39 steps of wagner take well under a second; then step 40 stalls.
     std::thread::sleep(Duration::from_millis(2500));
     assert!(child.try_wait().unwrap().is_none(), "the run ended early");
-    let sent = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
+    send(&child, "TERM");
     let (status, took) = exit_within(&mut child, Duration::from_secs(30));
     println!("SIGTERM inside a stalled step: exit {status} after {took:.3} s");
     assert_eq!(status.code(), Some(130));
