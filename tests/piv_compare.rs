@@ -732,6 +732,7 @@ fn phase_bins_match_the_model_phase() {
     let tau = |t: f64| t / 2.0 + 0.3;
     let (c0, c1) = (c[c.len() - 2], c[c.len() - 1]);
     let (mut files, mut times, mut steps) = (Vec::new(), Vec::new(), Vec::new());
+    let mut fields = Vec::new();
     for b in 0..4 {
         let phase = (b as f64 + 0.5) / 4.0;
         let snap = Snapshot::from_recording(&recording, StepSelector::Time(c0 + phase * (c1 - c0)))
@@ -743,6 +744,7 @@ fn phase_bins_match_the_model_phase() {
             let mean_nose = Vec2::new(-snap.case.speed() * snap.t + r_x, 0.0);
             let field = synthetic_piv_at(&snap, mean_nose, Some((100 * b + copy + 1, 0.02)), true);
             write_pivlab(&field, &file);
+            fields.push(field);
             files.push(file.to_str().unwrap().to_string());
             times.push(format!("{}", tau(snap.t)));
             steps.push(snap.step);
@@ -873,6 +875,88 @@ fn phase_bins_match_the_model_phase() {
         let o = undulate(&a.iter().map(String::as_str).collect::<Vec<_>>());
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(
+            err.contains(says) && err.trim().lines().count() == 1,
+            "{err}"
+        );
+    }
+    // `--piv-frames`: the twelve frames as the zones of one Tecplot file, each zone's time
+    // its SOLUTIONTIME, bin exactly as the twelve single-zone files do.
+    let tecplot = |f: &PivField, tau: &str| -> String {
+        let text = Writer::TecplotPoint.write(f, false);
+        text.replacen(
+            "DATAPACKING=POINT",
+            &format!("DATAPACKING=POINT, SOLUTIONTIME={tau}"),
+            1,
+        )
+    };
+    let mut zones = String::new();
+    let mut singles = Vec::new();
+    for (k, (f, tau)) in fields.iter().zip(&times).enumerate() {
+        let text = tecplot(f, tau);
+        let file = dir.path().join(format!("zone{k}.dat"));
+        std::fs::write(&file, &text).unwrap();
+        singles.push(file.to_str().unwrap().to_string());
+        zones += if k == 0 {
+            &text
+        } else {
+            &text[text.find("ZONE").unwrap()..]
+        };
+    }
+    let multi = dir.path().join("zones.dat");
+    std::fs::write(&multi, zones).unwrap();
+    let by_phase = |files: &[String], extra: &[&str], out: &str| {
+        let mut a: Vec<String> = vec!["piv".into(), "compare".into(), rec.to_str().unwrap().into()];
+        a.extend(files.iter().cloned());
+        a.extend(mapping_flags(AT));
+        a.extend(["--origin", "mean-nose", "--phase-zero", &zeros.join(",")].map(String::from));
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a.extend([
+            "--out".into(),
+            dir.path().join(out).to_str().unwrap().into(),
+        ]);
+        let o = undulate(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).to_string(),
+        )
+    };
+    let bins = ["--phase-bins", "4"];
+    assert_eq!(by_phase(&singles, &bins, "singles").0, Some(0));
+    let all = [&bins[..], &["--piv-frames", "all"]].concat();
+    assert_eq!(
+        by_phase(&[multi.to_str().unwrap().into()], &all, "multi").0,
+        Some(0)
+    );
+    let rows = |out: &str| json(&dir.path().join(out).join("metrics.json"))["rows"].clone();
+    assert_eq!(rows("singles"), rows("multi"));
+    assert!((rows("multi")[0]["metrics"]["ri"].as_f64().unwrap()) >= 0.99);
+    // A range picks frames by index; a frame past the last or a bad index is exit 2.
+    let some = [&bins[..], &["--piv-frames", "0:5"]].concat();
+    assert_eq!(
+        by_phase(&[multi.to_str().unwrap().into()], &some, "some").0,
+        Some(0)
+    );
+    assert_eq!(
+        json(&dir.path().join("some/metrics.json"))["frame_phase_deg"]
+            .as_array()
+            .map(Vec::len),
+        Some(6)
+    );
+    for (sel, says) in [
+        (
+            "12",
+            "--piv-frames 12: frame 12 not in the file (frames 0 to 11)",
+        ),
+        ("3:1", "--piv-frames 3:1: the range is empty (3 > 1)"),
+        ("x", "--piv-frames x: 'x' is not a frame index"),
+    ] {
+        let (code, err) = by_phase(
+            &[multi.to_str().unwrap().into()],
+            &["--piv-frames", sel],
+            "bad",
+        );
+        assert_eq!(code, Some(2), "{err}");
         assert!(
             err.contains(says) && err.trim().lines().count() == 1,
             "{err}"

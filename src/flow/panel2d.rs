@@ -99,17 +99,34 @@ pub struct FactoredInfluence {
     n: usize,
 }
 
+/// Clears the upper halves of the vector registers (`vzeroupper`) after faer's AVX-512
+/// kernels, which can leave them in use: until then every SSE instruction after them, all of
+/// our scalar f64 code and libm's atan2 and log among it, pays a transition penalty, 15 to 20
+/// times on this project's CPUs (`undulate bench` times the PIV sampling, all atan2 and log,
+/// at 3.1 s with the state dirty and 0.2 s clean). faer runs on the calling thread only
+/// (`Par::Seq`, set in [`FactoredInfluence::new`]) so that no rayon worker is left dirty.
+#[inline]
+fn clear_upper_vector_state() {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX; vzeroupper zeroes only the upper halves of ymm/zmm 0-15,
+        // which hold no live value across this call.
+        unsafe { std::arch::x86_64::_mm256_zeroupper() }
+    }
+}
+
 impl FactoredInfluence {
     pub fn new(geom: &BodyGeometry, kernel: &Kernel) -> Self {
-        FactoredInfluence {
-            lu: influence_matrix(geom, kernel).partial_piv_lu(),
-            n: geom.n(),
-        }
+        faer::set_global_parallelism(faer::Par::Seq);
+        let lu = influence_matrix(geom, kernel).partial_piv_lu();
+        clear_upper_vector_state();
+        FactoredInfluence { lu, n: geom.n() }
     }
 
     fn solve(&self, b: &[f64]) -> Vec<f64> {
         let mut x = Mat::from_fn(self.n, 1, |i, _| b[i]);
         self.lu.solve_in_place(x.as_mut());
+        clear_upper_vector_state();
         (0..self.n).map(|i| x[(i, 0)]).collect()
     }
 

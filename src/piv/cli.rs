@@ -80,7 +80,15 @@ impl ReadArgs {
 
     /// Reads `path` and converts it to SI when asked to (or when it is already in m).
     fn read(&self, path: &Path, si: bool) -> anyhow::Result<PivField> {
-        let opts = self.options()?;
+        self.read_frame(path, self.piv_frame, si)
+    }
+
+    /// Reads frame `frame` of `path` (None: the first), SI as for [`ReadArgs::read`].
+    fn read_frame(&self, path: &Path, frame: Option<usize>, si: bool) -> anyhow::Result<PivField> {
+        let opts = ReadOptions {
+            frame,
+            ..self.options()?
+        };
         let mut f = read(path, &opts).map_err(input)?;
         if si {
             f.to_si(self.px_size, self.frame_dt).map_err(input)?;
@@ -216,7 +224,11 @@ pub struct CompareArgs {
     /// Recorded step to compare at.
     #[arg(long)]
     pub step: Option<u64>,
-    /// PIV times of the frames (s), one per file [default: each file's own frame time]:
+    /// Compare several frames (zones, cells) of each multi-frame file, each one as if it were
+    /// a file of its own: `all`, a range A:B (inclusive, 0 the first) or a list I,J,...
+    #[arg(long, value_name = "all|A:B|I,J,...", conflicts_with = "piv_frame")]
+    pub piv_frames: Option<String>,
+    /// PIV times of the frames (s), one per frame [default: each frame's own time]:
     /// mapped to simulated time through --t0, or to a tail-beat phase through --phase-zero
     /// or --tail-track.
     #[arg(long, allow_hyphen_values = true, value_name = "TAU[,TAU...]")]
@@ -577,13 +589,69 @@ fn numbers(flag: &str, s: &str) -> anyhow::Result<Vec<f64>> {
         .collect()
 }
 
-/// Each frame's PIV time: `--piv-time` (one per file) or the file's own.
+/// The frames `piv compare` compares, each with its name (`FILE`, or `FILE#K` for frame K
+/// of a multi-frame file under `--piv-frames`).
+fn read_frames(args: &CompareArgs) -> anyhow::Result<Vec<(String, PivField)>> {
+    let mut out = Vec::new();
+    for path in &args.files {
+        let name = path.display().to_string();
+        let Some(sel) = &args.piv_frames else {
+            out.push((name, args.read.read(path, true)?));
+            continue;
+        };
+        let first = args.read.read_frame(path, Some(0), true)?;
+        let n = first.frames_in_file();
+        let wanted = frame_selection(sel, n).map_err(|e| input(format!("{name}: {e}")))?;
+        let mut first = Some(first);
+        for k in wanted {
+            let field = match (k, first.take()) {
+                (0, Some(f)) => f,
+                _ => args.read.read_frame(path, Some(k), true)?,
+            };
+            out.push((format!("{name}#{k}"), field));
+        }
+    }
+    Ok(out)
+}
+
+/// The frames of a file of `n` that `--piv-frames` selects: `all`, `A:B` (inclusive) or
+/// `I,J,...`, each below `n`.
+fn frame_selection(sel: &str, n: usize) -> Result<Vec<usize>, String> {
+    let flag = format!("--piv-frames {sel}");
+    let index = |t: &str| -> Result<usize, String> {
+        let k: usize = t
+            .trim()
+            .parse()
+            .map_err(|_| format!("{flag}: '{t}' is not a frame index (all, A:B or I,J,...)"))?;
+        if k < n {
+            Ok(k)
+        } else {
+            Err(format!(
+                "{flag}: frame {k} not in the file (frames 0 to {})",
+                n - 1
+            ))
+        }
+    };
+    if sel.trim() == "all" {
+        return Ok((0..n).collect());
+    }
+    if let Some((a, b)) = sel.split_once(':') {
+        let (a, b) = (index(a)?, index(b)?);
+        if a > b {
+            return Err(format!("{flag}: the range is empty ({a} > {b})"));
+        }
+        return Ok((a..=b).collect());
+    }
+    sel.split(',').map(index).collect()
+}
+
+/// Each frame's PIV time: `--piv-time` (one per frame) or the frame's own.
 fn frame_times(args: &CompareArgs, files: &[PivField]) -> anyhow::Result<Vec<f64>> {
     if let Some(s) = &args.piv_time {
         let t = numbers("piv-time", s)?;
         if t.len() != files.len() {
             return Err(input(format!(
-                "--piv-time: {} times for {} files (give one per file)",
+                "--piv-time: {} times for {} frames (give one per frame)",
                 t.len(),
                 files.len()
             )));
@@ -595,7 +663,7 @@ fn frame_times(args: &CompareArgs, files: &[PivField]) -> anyhow::Result<Vec<f64
         .map(|f| {
             f.time_s.ok_or_else(|| {
                 input(format!(
-                    "{}: the file has no frame time; give --piv-time TAU[,TAU...] (one per file)",
+                    "{}: the file has no frame time; give --piv-time TAU[,TAU...] (one per frame)",
                     f.source.path
                 ))
             })
@@ -673,11 +741,7 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
     }
     let map = args.map.mapping()?;
     let settings = settings_of(&args)?;
-    let files_read = args
-        .files
-        .iter()
-        .map(|f| args.read.read(f, true))
-        .collect::<anyhow::Result<Vec<_>>>()?;
+    let (names, files_read): (Vec<String>, Vec<PivField>) = read_frames(&args)?.into_iter().unzip();
     compare::check_frames(&files_read).map_err(input)?;
     let mut frames: Vec<VectorField> = files_read.iter().map(VectorField::from).collect();
     let median = args
@@ -697,12 +761,11 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
     let phases = match (&zeros, &times) {
         (Some(z), Some(t)) => Some(
             t.iter()
-                .zip(&args.files)
+                .zip(&names)
                 .map(|(&tau, f)| {
                     phase_at(z, tau).ok_or_else(|| {
                         input(format!(
-                            "{}: PIV time {tau} is outside the phase zeros {}..{}",
-                            f.display(),
+                            "{f}: PIV time {tau} is outside the phase zeros {}..{}",
                             z[0],
                             z[z.len() - 1]
                         ))
@@ -731,7 +794,6 @@ fn compare_command(args: CompareArgs) -> anyhow::Result<String> {
         }
     }
     // A damaged recording is exit 1 with the reader's own words, as for every command.
-    let names: Vec<String> = args.files.iter().map(|f| f.display().to_string()).collect();
     if let (Some(bins), Some(phases)) = (args.phase_bins, &phases) {
         let rec = Recording::open(&args.recording)?;
         let zeros = zeros.expect("phases come from zeros");

@@ -76,33 +76,29 @@ pub struct Vortex {
     pub gamma1_peak: f64,
 }
 
-/// Everything a comparison found.
-#[derive(Clone, Debug, Serialize)]
+/// Everything a comparison found; what it serialises to is metrics.json (with the
+/// recording and the definitions, [`super::report::MetricsFile`]), the fields on the grid
+/// going to fields.csv and the figures instead.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct Comparison {
+    /// The PIV files (or `FILE#K` frames) averaged into the measured field.
+    pub files: Vec<String>,
     pub step: u64,
-    /// The simulation's body length l.
-    pub l: f64,
     /// Simulated time of the step.
     pub t: f64,
     /// Requested simulated time minus the step's (0 when a step was named).
     pub dt_match: f64,
     pub mapping: Mapping,
     pub settings: Settings,
-    /// Window used (widths along xi and eta), comparison-frame units (l).
+    /// Interrogation window (widths along xi and eta) in the comparison frame (l units).
     pub window: [f64; 2],
-    /// Reference point X_ref (simulation coordinates).
+    /// Reference point X_ref of the mapping (simulation coordinates).
     pub x_ref: Vec2Json,
-    /// Files averaged into the measured field.
-    pub files: Vec<String>,
-    /// The measured field in the comparison frame (units U, l).
-    pub measured: VectorField,
-    pub simulated: VectorField,
-    /// Nodes compared: valid in the PIV, outside the body margin, inside the ROI.
-    pub mask: Vec<bool>,
-    pub omega_measured: ScalarField,
-    pub omega_simulated: ScalarField,
+    /// Velocity metrics of the simulated against the measured field (lab-frame disturbance
+    /// velocity unless settings.frame says otherwise), units of U.
     pub metrics: Metrics,
-    /// Vorticity: rms difference over rms measured, on nodes where both are valid.
+    /// rms(omega_sim - omega_piv) / rms(omega_piv), same stencil on both, on nodes where
+    /// both are valid.
     pub omega_nrmse: f64,
     pub vortices_measured: Vec<Vortex>,
     pub vortices_simulated: Vec<Vortex>,
@@ -116,15 +112,33 @@ pub struct Comparison {
     pub jet_angle_deg: f64,
     /// Names of the wake scalars above that are defined.
     pub wake_defined: Vec<&'static str>,
-    /// Body polyline in the comparison frame.
-    pub body: Vec<(f64, f64)>,
-    /// The best translation of the reference point, when `--fit-offset` asked for it.
-    pub fit_offset: Option<OffsetFit>,
-    /// What `--median-test` removed from the measured frames.
-    pub median_test: Option<MedianReport>,
-    /// The PIV frame's tail-beat phase (degrees) when it came from the experiment's phase
-    /// zeros.
+    /// The PIV frame's tail-beat phase (degrees), from --phase-zero or --tail-track.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub piv_phase_deg: Option<f64>,
+    /// Outliers the normalized median test removed from the measured frames.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub median_test: Option<MedianReport>,
+    /// Diagnostic only: the model's best translation (the metrics above are at zero offset).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fit_offset: Option<OffsetFit>,
+    /// The simulation's body length l.
+    #[serde(skip)]
+    pub l: f64,
+    /// The measured field in the comparison frame (units U, l).
+    #[serde(skip)]
+    pub measured: VectorField,
+    #[serde(skip)]
+    pub simulated: VectorField,
+    /// Nodes compared: valid in the PIV, outside the body margin, inside the ROI.
+    #[serde(skip)]
+    pub mask: Vec<bool>,
+    #[serde(skip)]
+    pub omega_measured: ScalarField,
+    #[serde(skip)]
+    pub omega_simulated: ScalarField,
+    /// Body polyline in the comparison frame.
+    #[serde(skip)]
+    pub body: Vec<(f64, f64)>,
 }
 
 /// The `--fit-offset` diagnostic (spec 3.6): where the model, moved by (dx, dz), matches the

@@ -65,6 +65,14 @@ pub struct PivField {
 }
 
 impl PivField {
+    /// Frames (zones, cells) in the file this one came from, as its reader found them.
+    pub fn frames_in_file(&self) -> usize {
+        ["zones", "frames"]
+            .iter()
+            .find_map(|k| self.source.aux.get(*k)?.parse().ok())
+            .unwrap_or(1)
+    }
+
     pub fn nx(&self) -> usize {
         self.x.len()
     }

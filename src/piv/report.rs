@@ -2,12 +2,11 @@
 //! `schemas/`), metrics.csv, fields.csv, vortices.csv, compare.svg and compare.png, and
 //! compare.mcap with the topics /field, /piv and /piv_compare.
 
-use super::compare::{Comparison, OffsetFit, Settings, Vec2Json, Vortex};
+use super::compare::{Comparison, Settings, Vortex};
 use super::map::Mapping;
 use super::median::MedianReport;
 use super::metrics::Metrics;
 use super::plot::{ColorScale, Figure, Marker, Panel};
-use super::vortices::Matching;
 use crate::field::output::Field;
 use crate::record::mcap_sink::{Channel, McapFile};
 use crate::record::topics::schema_text;
@@ -20,40 +19,10 @@ use std::path::{Path, PathBuf};
 /// metrics.json: inputs, mapping, matched step, every metric, the vortices and the wake.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 #[schemars(title = "undulate.PivMetrics")]
-pub struct MetricsFile {
+pub struct MetricsFile<'a> {
     pub recording: String,
-    pub files: Vec<String>,
-    pub step: u64,
-    pub t: f64,
-    /// Requested simulated time minus the step's time.
-    pub dt_match: f64,
-    pub mapping: Mapping,
-    pub settings: Settings,
-    /// Interrogation window (widths along xi and eta) in the comparison frame (l units).
-    pub window: [f64; 2],
-    /// Reference point of the mapping (simulation coordinates).
-    pub x_ref: Vec2Json,
-    /// Velocity metrics of the simulated against the measured field (lab-frame disturbance
-    /// velocity unless settings.frame says otherwise), units of U.
-    pub metrics: Metrics,
-    /// rms(omega_sim - omega_piv) / rms(omega_piv), same stencil on both.
-    pub omega_nrmse: f64,
-    pub vortices_measured: Vec<Vortex>,
-    pub vortices_simulated: Vec<Vortex>,
-    pub matching: Matching,
-    pub spacing_a: f64,
-    pub spacing_b: f64,
-    pub jet_angle_deg: f64,
-    pub wake_defined: Vec<&'static str>,
-    /// The PIV frame's tail-beat phase (degrees), from --phase-zero or --tail-track.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub piv_phase_deg: Option<f64>,
-    /// Outliers the normalized median test removed from the measured frames.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub median_test: Option<MedianReport>,
-    /// Diagnostic only: the model's best translation (the metrics above are at zero offset).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub fit_offset: Option<OffsetFit>,
+    #[serde(flatten)]
+    pub comparison: &'a Comparison,
     /// What the names mean.
     pub definitions: Vec<(String, String)>,
 }
@@ -208,7 +177,7 @@ pub fn schemas() -> Vec<(&'static str, String)> {
     vec![
         ("piv.json", schema_text::<Piv>()),
         ("piv_compare.json", schema_text::<PivCompare>()),
-        ("piv_metrics.json", schema_text::<MetricsFile>()),
+        ("piv_metrics.json", schema_text::<MetricsFile<'static>>()),
         ("piv_phase_bins.json", schema_text::<PhaseBinsFile>()),
     ]
 }
@@ -255,7 +224,7 @@ pub fn write_all(c: &Comparison, recording: &Path, dir: &Path) -> anyhow::Result
     };
     let file = metrics_file(c, recording);
     put("metrics.json", serde_json::to_vec_pretty(&file)?)?;
-    put("metrics.csv", metrics_csv(&file.metrics, c))?;
+    put("metrics.csv", metrics_csv(c))?;
     put("fields.csv", fields_csv(c)?)?;
     put("vortices.csv", vortices_csv(c)?)?;
     let figure_data = FigureData::of(c);
@@ -275,29 +244,10 @@ pub fn write_all(c: &Comparison, recording: &Path, dir: &Path) -> anyhow::Result
     Ok(written)
 }
 
-fn metrics_file(c: &Comparison, recording: &Path) -> MetricsFile {
+fn metrics_file<'a>(c: &'a Comparison, recording: &Path) -> MetricsFile<'a> {
     MetricsFile {
         recording: recording.display().to_string(),
-        files: c.files.clone(),
-        step: c.step,
-        t: c.t,
-        dt_match: c.dt_match,
-        mapping: c.mapping,
-        settings: c.settings.clone(),
-        window: c.window,
-        x_ref: c.x_ref,
-        metrics: c.metrics.clone(),
-        omega_nrmse: c.omega_nrmse,
-        vortices_measured: c.vortices_measured.clone(),
-        vortices_simulated: c.vortices_simulated.clone(),
-        matching: c.matching.clone(),
-        spacing_a: c.spacing_a,
-        spacing_b: c.spacing_b,
-        jet_angle_deg: c.jet_angle_deg,
-        wake_defined: c.wake_defined.clone(),
-        piv_phase_deg: c.piv_phase_deg,
-        median_test: c.median_test.clone(),
-        fit_offset: c.fit_offset,
+        comparison: c,
         definitions: DEFINITIONS
             .iter()
             .map(|(a, b)| (a.to_string(), b.to_string()))
@@ -305,7 +255,8 @@ fn metrics_file(c: &Comparison, recording: &Path) -> MetricsFile {
     }
 }
 
-fn metrics_csv(m: &Metrics, c: &Comparison) -> Vec<u8> {
+fn metrics_csv(c: &Comparison) -> Vec<u8> {
+    let m = &c.metrics;
     let head = "step,t,n,rms,nrmse,ri,msi,wri,wmi,r_u,r_v,r_omega,omega_nrmse,vortices_piv,vortices_sim,matched";
     let row = format!(
         "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",

@@ -67,6 +67,7 @@ pub fn read(input: &Input) -> Result<PivField, PivError> {
         // netCDF-4 written by pivpy: (t, x, y) (spec piv.md 2.8).
         let (nx, ny) = (gx.1.len(), gy.1.len());
         let nt = shape.first().copied().unwrap_or(1) as usize;
+        frame = Some((k, nt));
         if k >= nt || u.len() != nt * nx * ny {
             return Err(input.err(format!(
                 "frame {k} not in the file ({nt} frames of {nx}x{ny})"
