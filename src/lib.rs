@@ -15,6 +15,7 @@ pub mod boundary_layer;
 pub mod case;
 pub mod field;
 pub mod flow;
+pub mod free_swimming;
 pub mod kinematics;
 pub mod piv;
 pub mod recoil;

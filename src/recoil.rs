@@ -245,6 +245,14 @@ impl RecoilProblem {
         }
     }
 
+    /// The same problem with the body already moving at `speed` in -X relative to its frame
+    /// (the last two increments those of that steady motion): a free run's start.
+    pub fn moving_at(mut self, speed: f64) -> Self {
+        self.d1 = Vector3::new(-speed * self.dt, 0.0, 0.0);
+        self.d2 = self.d1;
+        self
+    }
+
     /// The trial frame for the increment `u`: x = x_{k-1} + u, dx/dt = (3u - d1) / 2dt and
     /// d2x/dt2 = (u - d1) / dt^2, the second-order backward differences of eqs 3.17-3.18.
     pub fn frame(&self, u: Vector3<f64>) -> TrialFrame {

@@ -11,6 +11,7 @@ use crate::case::{Case, CaseError, FlowKind};
 use crate::flow::elongated_body::ElongatedBody;
 use crate::flow::panels::PanelModel;
 use crate::flow::{FlowModel, Impulse, RateHistory, Trial};
+use crate::free_swimming::{SwimLog, forward_velocity};
 use crate::kinematics::Frame;
 use crate::recoil::{RecoilError, RecoilProblem, Solved, StepFailure, TrialFrame};
 use crate::record::Due;
@@ -77,6 +78,9 @@ struct State<M> {
     impulses: RateHistory,
     recoil: RecoilProblem,
     viscous: ViscousCoupling,
+    /// A free run's swimming history (`motion.free`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    swim: Option<SwimLog>,
 }
 
 /// A run of one flow model.
@@ -106,6 +110,13 @@ trait Stepper {
 impl<M: FlowModel> Runner<M> {
     fn new(case: &Case, dt: f64, model: M) -> Self {
         let speed = case.speed();
+        // A free run's frame stands still: the recoil's R_X is the whole streamwise motion,
+        // from U0 (see `free_swimming`).
+        let (frame_speed, start_speed) = case.free_start().map_or((speed, 0.0), |u0| (0.0, u0));
+        let swim = case.free_start().and_then(|_| {
+            let period = case.midline().period()?;
+            Some(SwimLog::new(period, dt, case.body_mass()))
+        });
         Runner {
             body: Body::new(case),
             dt,
@@ -117,12 +128,13 @@ impl<M: FlowModel> Runner<M> {
                 model,
                 impulses: RateHistory::default(),
                 recoil: RecoilProblem::new(
-                    speed,
+                    frame_speed,
                     dt,
                     case.body.l,
                     case.recoil.streamwise,
                     case.recoil.tolerance,
-                ),
+                )
+                .moving_at(start_speed),
                 viscous: ViscousCoupling::new(
                     case.boundary_layer.clone(),
                     case.boundary_layer_start(),
@@ -130,6 +142,7 @@ impl<M: FlowModel> Runner<M> {
                     case.body.l,
                     dt,
                 ),
+                swim,
             },
         }
     }
@@ -244,6 +257,10 @@ impl<M: FlowModel> Runner<M> {
         let origin = trial.frame.origin(t);
         let moment_impulse =
             impulse.flux_moment - rate[2] - crate::body::wedge(origin, force_impulse);
+        let swimming = match self.state.swim {
+            Some(_) => forward_velocity(&trial.frame),
+            None => Vec2::new(-self.speed, 0.0),
+        };
         StepRecord {
             body: BodyMsg {
                 step,
@@ -287,9 +304,7 @@ impl<M: FlowModel> Runner<M> {
                 thrust_impulse: -force_impulse.x,
                 lift_impulse: force_impulse.y,
                 moment_impulse,
-                power: trial
-                    .loads
-                    .power(&self.body, geom, Vec2::new(-self.speed, 0.0)),
+                power: trial.loads.power(&self.body, geom, swimming),
             },
             recoil: Recoil {
                 step,
@@ -312,6 +327,7 @@ impl<M: FlowModel> Runner<M> {
                 .viscous
                 .drag_record(trial.layer.as_ref(), step, t),
             beam: self.beam.map(|m| self.beam_record(trial, m)),
+            swim: None,
             impulse,
         }
     }
@@ -383,7 +399,8 @@ impl<M: FlowModel> Stepper for Runner<M> {
         if !trial.forces.force.iter().all(|f| f.is_finite()) {
             return Err(not_finite("pressure jump"));
         }
-        let record = self.record(&trial, active, iterations, evaluations);
+        let mut record = self.record(&trial, active, iterations, evaluations);
+        record.swim = self.state.swim.as_mut().map(|log| log.observe(&record));
         self.state.impulses.push(impulse_vector(&record.impulse));
         let flow = &trial.flow;
         self.state

@@ -23,6 +23,8 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("beam-small", include_str!("builtin/beam-small.toml")),
     ("eel-beam", include_str!("builtin/eel-beam.toml")),
     ("eel-ebt", include_str!("builtin/eel-ebt.toml")),
+    ("eel-free", include_str!("builtin/eel-free.toml")),
+    ("saithe-free", include_str!("builtin/saithe-free.toml")),
 ];
 
 /// The TOML text of the built-in case `name`.

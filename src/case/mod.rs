@@ -156,10 +156,17 @@ pub struct OutputSection {
     pub drag_every: u64,
     #[serde(default = "one_u64")]
     pub beam_every: u64,
+    /// Written only by free-swimming runs; recorded in the case only when set.
+    #[serde(default = "one_u64", skip_serializing_if = "is_one")]
+    pub swim_every: u64,
 }
 
 fn one_u64() -> u64 {
     1
+}
+
+fn is_one(n: &u64) -> bool {
+    *n == 1
 }
 
 impl Default for OutputSection {
@@ -171,12 +178,13 @@ impl Default for OutputSection {
             recoil_every: 1,
             drag_every: 1,
             beam_every: 1,
+            swim_every: 1,
         }
     }
 }
 
 impl OutputSection {
-    fn every(&self) -> [(TopicId, u64); 6] {
+    fn every(&self) -> [(TopicId, u64); 7] {
         [
             (TopicId::Body, self.body_every),
             (TopicId::Wake, self.wake_every),
@@ -184,6 +192,7 @@ impl OutputSection {
             (TopicId::Recoil, self.recoil_every),
             (TopicId::Drag, self.drag_every),
             (TopicId::Beam, self.beam_every),
+            (TopicId::Swim, self.swim_every),
         ]
     }
 
@@ -294,6 +303,13 @@ pub enum Motion {
         omega: f64,
         #[serde(default)]
         xi: f64,
+        /// Free swimming (thesis Chapter 7): the forward speed follows Newton's law instead
+        /// of being imposed; `U` is then only the reference speed (see `free_swimming`).
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        free: bool,
+        /// Free swimming's starting forward speed, on the reference U (0: from rest).
+        #[serde(rename = "U0", default, skip_serializing_if = "is_zero")]
+        u0: f64,
     },
     /// A travelling wave from measured kinematics: h_z = a(s) cos(phi(s) - omega t), the
     /// amplitude a and phase phi (radians) tabulated at arc lengths s covering [0, l] and
@@ -305,6 +321,13 @@ pub enum Motion {
         s: Vec<f64>,
         amplitude: Vec<f64>,
         phase: Vec<f64>,
+        /// Free swimming (thesis Chapter 7): the forward speed follows Newton's law instead
+        /// of being imposed; `U` is then only the reference speed (see `free_swimming`).
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        free: bool,
+        /// Free swimming's starting forward speed, on the reference U (0: from rest).
+        #[serde(rename = "U0", default, skip_serializing_if = "is_zero")]
+        u0: f64,
     },
     /// Plate at zero incidence in the oscillating stream U (1 + B cos omega t) (Section 5.4).
     Surge {
@@ -421,6 +444,9 @@ fn default_recoil_tolerance() -> f64 {
 
 fn one() -> f64 {
     1.0
+}
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 fn yes() -> bool {
     true
@@ -540,6 +566,7 @@ impl Case {
                 ref s,
                 ref amplitude,
                 ref phase,
+                ..
             } => {
                 positive("motion.U", speed)?;
                 positive("motion.omega", omega)?;
@@ -603,6 +630,7 @@ impl Case {
                 k,
                 omega,
                 xi,
+                ..
             } => {
                 positive("motion.U", speed)?;
                 for (f, v) in [
@@ -667,6 +695,7 @@ impl Case {
                 "recoil.streamwise = true: the full recoil needs recoil.enabled = true".into(),
             ));
         }
+        self.validate_free()?;
         if r.enabled && (self.is_steady() || self.midline().period().is_none()) {
             return Err(CaseError(
                 "recoil.enabled: recoil needs a periodic motion (t_r is in periods)".into(),
@@ -895,7 +924,7 @@ impl Case {
     }
 
     /// The body's mass per span: M_b, or the integral of the mass table (trapezoidal).
-    fn body_mass(&self) -> f64 {
+    pub fn body_mass(&self) -> f64 {
         match &self.body.mass_table {
             Some(t) => {
                 t.s.windows(2)
@@ -1082,6 +1111,50 @@ impl Case {
             | Motion::Surge { speed, .. }
             | Motion::Chopra { speed, .. } => speed,
         }
+    }
+
+    /// Free swimming's starting speed U0 on the reference U, if `motion.free` is set.
+    pub fn free_start(&self) -> Option<f64> {
+        match self.motion {
+            Motion::Waving { free: true, u0, .. } | Motion::WavingTable { free: true, u0, .. } => {
+                Some(u0)
+            }
+            _ => None,
+        }
+    }
+
+    /// Free swimming's demands: a starting speed >= 0, the full recoil from the first step
+    /// (it is the streamwise equation of motion) and a body with mass.
+    fn validate_free(&self) -> Result<(), CaseError> {
+        let (free, u0) = match self.motion {
+            Motion::Waving { free, u0, .. } | Motion::WavingTable { free, u0, .. } => (free, u0),
+            _ => return Ok(()),
+        };
+        if !free {
+            if u0 != 0.0 {
+                return Err(bad("motion.U0", u0, "used only with motion.free = true"));
+            }
+            return Ok(());
+        }
+        if !(u0.is_finite() && u0 >= 0.0) {
+            return Err(bad("motion.U0", u0, "a finite number >= 0 (on the reference U)"));
+        }
+        let r = &self.recoil;
+        if !(r.enabled && r.streamwise && r.t_r_periods == 0.0) {
+            return Err(CaseError(
+                "motion.free = true: needs the full recoil from the first step \
+                 (recoil.enabled = true, recoil.streamwise = true, recoil.t_r_over_T = 0)"
+                    .into(),
+            ));
+        }
+        if self.body_mass() <= 0.0 {
+            return Err(bad(
+                "body.M_b",
+                self.body_mass(),
+                "> 0 with motion.free = true (the body's mass sets its acceleration)",
+            ));
+        }
+        Ok(())
     }
 
     /// Whether the flow is solved as steady (no shedding, Section 2.5).

@@ -207,6 +207,37 @@ pub struct Beam {
     pub tail_g: f64,
 }
 
+/// Free swimming at one step (topic /swim, only when `motion.free`; see `free_swimming`).
+/// Speeds in the case's units (those of `motion.U`, the reference speed), lengths on the
+/// body length's units, time on theirs.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "undulate.Swim")]
+pub struct Swim {
+    pub step: u64,
+    pub t: f64,
+    /// Current forward speed U(t) in -X: minus the X velocity of the body frame's origin
+    /// (the mean nose position), from the streamwise equation of motion.
+    pub speed: f64,
+    /// Distance travelled in -X since t = 0 by the body frame's origin.
+    pub distance: f64,
+    /// Rate of work done by the body on the fluid (as `/loads` power, relative to the frame
+    /// moving with the body's current forward velocity (-U(t), 0)).
+    pub power: f64,
+    /// Cost of transport over the last full period: the work done on the fluid over it,
+    /// divided by the body's mass M_b and by the distance travelled over it (energy per unit
+    /// mass per unit distance, on U^2 / l); 0 before one period.
+    pub cost_of_transport: f64,
+    /// Strouhal number f A / U over the last full period: f the tail-beat frequency, A the
+    /// peak-to-peak lateral excursion of the tail relative to the body frame's origin
+    /// (Z_tail - R), U the mean speed over that period; 0 before one period.
+    pub strouhal: f64,
+    /// Mean forward speed over the last full period (distance over it / T); 0 before one
+    /// period: the self-propelled speed once it has settled.
+    pub mean_speed: f64,
+    /// Peak-to-peak tail excursion A over the last full period; 0 before one period.
+    pub tail_amplitude: f64,
+}
+
 /// A message's floating-point fields: name, values (a scalar as a one-element slice) and
 /// whether it is an array.
 pub type FloatFields<'a> = Vec<(&'static str, &'a [f64], bool)>;
@@ -236,6 +267,7 @@ floats!(Loads; t, lift, thrust, drag_x, drag_z, suction, moment, cl, ct, inertia
 floats!(Recoil; t, r_x, r_x_dot, r_z, theta, r_z_dot, theta_dot, residual_x, residual_z, residual_moment; );
 floats!(Drag; t, total, cd; s, upper, lower, e_upper, e_lower, edge_upper, edge_lower);
 floats!(Beam; t, power_total, tail_m, tail_f, tail_g; s, m, f, g, kappa, power);
+floats!(Swim; t, speed, distance, power, cost_of_transport, strouhal, mean_speed, tail_amplitude; );
 
 /// Everything the solver says about one step; sinks pick what they write.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -248,6 +280,8 @@ pub struct StepRecord {
     pub drag: Option<Drag>,
     /// Present when the case has a beam.
     pub beam: Option<Beam>,
+    /// Present when the body swims freely (`motion.free`).
+    pub swim: Option<Swim>,
     /// The fluid impulse of the step's flow (not a topic yet): the momentum check of the
     /// loads, F = -dI/dt.
     pub impulse: crate::flow::Impulse,

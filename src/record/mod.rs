@@ -12,7 +12,7 @@ pub mod replay;
 pub mod rerun_sink;
 pub mod topics;
 
-pub use messages::{Beam, Body, Drag, Loads, Recoil, StepRecord, Wake};
+pub use messages::{Beam, Body, Drag, Loads, Recoil, StepRecord, Swim, Wake};
 pub use topics::{Due, Schedule, TopicId};
 
 /// Where step records go. The solver calls `record` once per step with the topics due this

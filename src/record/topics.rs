@@ -3,7 +3,9 @@
 //! (and the message type in `messages`); the MCAP writer, replay, the schemas command and the
 //! schedules all go through it.
 
-use super::messages::{Beam, Body, Drag, FloatFields, Floats, Loads, Recoil, StepRecord, Wake};
+use super::messages::{
+    Beam, Body, Drag, FloatFields, Floats, Loads, Recoil, StepRecord, Swim, Wake,
+};
 use schemars::{JsonSchema, schema_for};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -17,6 +19,7 @@ pub enum TopicId {
     Recoil,
     Drag,
     Beam,
+    Swim,
 }
 
 /// A topic of the recording.
@@ -47,7 +50,7 @@ const fn topic(
     }
 }
 
-pub const TOPICS: [Topic; 6] = [
+pub const TOPICS: [Topic; 7] = [
     topic(
         TopicId::Body,
         "/body",
@@ -90,6 +93,13 @@ pub const TOPICS: [Topic; 6] = [
         "beam.json",
         "beam_every",
     ),
+    topic(
+        TopicId::Swim,
+        "/swim",
+        "undulate.Swim",
+        "swim.json",
+        "swim_every",
+    ),
 ];
 
 impl TopicId {
@@ -111,6 +121,7 @@ impl TopicId {
             TopicId::Recoil => schema_text::<Recoil>(),
             TopicId::Drag => schema_text::<Drag>(),
             TopicId::Beam => schema_text::<Beam>(),
+            TopicId::Swim => schema_text::<Swim>(),
         }
     }
 }
@@ -138,6 +149,7 @@ impl StepRecord {
             TopicId::Recoil => Some(to_json(&self.recoil)),
             TopicId::Drag => self.drag.as_ref().map(to_json),
             TopicId::Beam => self.beam.as_ref().map(to_json),
+            TopicId::Swim => self.swim.as_ref().map(to_json),
         }
     }
 
@@ -150,6 +162,7 @@ impl StepRecord {
             TopicId::Recoil => Some(self.recoil.floats()),
             TopicId::Drag => self.drag.as_ref().map(Floats::floats),
             TopicId::Beam => self.beam.as_ref().map(Floats::floats),
+            TopicId::Swim => self.swim.as_ref().map(Floats::floats),
         }
     }
 
@@ -176,6 +189,7 @@ impl StepRecord {
             TopicId::Recoil => self.recoil = from_json(data)?,
             TopicId::Drag => self.drag = Some(from_json(data)?),
             TopicId::Beam => self.beam = Some(from_json(data)?),
+            TopicId::Swim => self.swim = Some(from_json(data)?),
         }
         Ok(())
     }
@@ -273,6 +287,7 @@ mod tests {
         let rec = StepRecord {
             drag: Some(Drag::default()),
             beam: Some(Beam::default()),
+            swim: Some(Swim::default()),
             ..Default::default()
         };
         for t in &TOPICS {
