@@ -744,6 +744,7 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
                 thrust_impulse: rec.loads.thrust_impulse,
                 power: rec.loads.power,
                 r_x: rec.recoil.r_x,
+                swim: rec.swim.as_ref().map(|s| (s.speed, s.strouhal, s.cost_of_transport)),
                 r_z: rec.recoil.r_z,
                 theta: rec.recoil.theta,
                 solves: rec.recoil.active.then_some(rec.recoil.evaluations),
@@ -833,6 +834,12 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
         mean(|h| h.ct),
         mean(|h| h.cl),
     );
+    // A free run's speed is its own: the self-propelled speed over the window.
+    let swim: Vec<(f64, f64, f64)> = window.iter().filter_map(|h| h.swim).collect();
+    let speed = match swim.len() {
+        0 => case.speed(),
+        n => swim.iter().map(|s| s.0).sum::<f64>() / n as f64,
+    };
     if !case.is_steady() {
         let (thrust, by_impulse, power) = (
             mean(|h| h.thrust),
@@ -842,7 +849,7 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
         say!(
             "forces two ways over {over}: mean thrust {thrust:.6} from the pressure jump and suction, {by_impulse:.6} from the fluid impulse ({:.2}% apart); mean power {power:.6}, Froude efficiency thrust U / power = {:.4}",
             100.0 * (thrust - by_impulse).abs() / thrust.abs().max(by_impulse.abs()),
-            thrust * case.speed() / power,
+            thrust * speed / power,
         );
     }
     let solves: Vec<f64> = history
@@ -876,6 +883,13 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
             "full recoil: R_X = {:.5} at the end (range over {over} {:.5})",
             history.last().map_or(0.0, |h| h.r_x),
             range(|h| h.r_x),
+        );
+    }
+    if let (Some(&(_, strouhal, cost)), Some(period)) = (swim.last(), period) {
+        say!(
+            "free swimming: self-propelled speed over {over} U = {speed:.5} (reference U = {}), U / (f l) = {:.4} body lengths per tail beat; Strouhal number {strouhal:.4}, cost of transport {cost:.4}",
+            case.speed(),
+            speed * period / case.body.l,
         );
     }
     let beams: Vec<(f64, f64)> = window.iter().filter_map(|h| h.beam).collect();
@@ -998,6 +1012,8 @@ struct Summary {
     thrust_impulse: f64,
     power: f64,
     r_x: f64,
+    /// Free swimming: speed, Strouhal number and cost of transport.
+    swim: Option<(f64, f64, f64)>,
     r_z: f64,
     theta: f64,
     /// Panel solves of the step when recoil was active.
