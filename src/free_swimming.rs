@@ -134,7 +134,7 @@ mod tests {
     /// St = f A / U with A twice the amplitude, and the cost of transport P T / (M U T).
     #[test]
     fn per_period_figures_of_a_steady_swimmer() {
-        let (dt, period, u, amp, power, mass) = (0.01, 0.5, 0.8, 0.07, 0.3, 0.02);
+        let (dt, period, u, amp, power, mass) = (0.01, 0.48, 0.8, 0.07, 0.3, 0.02);
         let mut log = SwimLog::new(period, dt, mass);
         let mut last = Swim::default();
         for step in 1..=120u64 {
@@ -145,13 +145,15 @@ mod tests {
             rec.recoil.r_x = -u * t;
             rec.recoil.r_x_dot = -u;
             rec.recoil.r_z = 0.01;
-            // Samples at the crests: phase 2 pi t / T hits pi/2 and 3pi/2 on the grid.
-            rec.body.z = vec![0.0, 0.01 + amp * (2.0 * std::f64::consts::PI * t / period).sin()];
+            // The grid holds the crests: t = 0.12 + 0.24 j (phase pi/2 + pi j).
+            rec.body.z = vec![
+                0.0,
+                0.01 + amp * (2.0 * std::f64::consts::PI * t / period).sin(),
+            ];
             rec.loads.power = power;
             last = log.observe(&rec);
-            if step < 50 {
-                assert_eq!(last.strouhal, 0.0);
-            }
+            // The first full period (48 steps) ends at step 49, from the first sample.
+            assert_eq!(last.strouhal == 0.0, step <= 48, "step {step}");
         }
         assert!((last.speed - u).abs() < 1e-12);
         assert!((last.distance - u * 1.2).abs() < 1e-12);

@@ -744,7 +744,10 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
                 thrust_impulse: rec.loads.thrust_impulse,
                 power: rec.loads.power,
                 r_x: rec.recoil.r_x,
-                swim: rec.swim.as_ref().map(|s| (s.speed, s.strouhal, s.cost_of_transport)),
+                swim: rec
+                    .swim
+                    .as_ref()
+                    .map(|s| (s.speed, s.strouhal, s.cost_of_transport)),
                 r_z: rec.recoil.r_z,
                 theta: rec.recoil.theta,
                 solves: rec.recoil.active.then_some(rec.recoil.evaluations),

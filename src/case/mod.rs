@@ -1137,7 +1137,11 @@ impl Case {
             return Ok(());
         }
         if !(u0.is_finite() && u0 >= 0.0) {
-            return Err(bad("motion.U0", u0, "a finite number >= 0 (on the reference U)"));
+            return Err(bad(
+                "motion.U0",
+                u0,
+                "a finite number >= 0 (on the reference U)",
+            ));
         }
         let r = &self.recoil;
         if !(r.enabled && r.streamwise && r.t_r_periods == 0.0) {
