@@ -84,7 +84,10 @@ fn an_imposed_run_at_that_speed_balances_thrust_and_drag() {
         &format!("motion.U={u}"),
         &format!("boundary_layer.Re={}", 3.3e4 * u),
     ]);
-    assert!(imposed.iter().all(|r| r.swim.is_none()), "no /swim unless free");
+    assert!(
+        imposed.iter().all(|r| r.swim.is_none()),
+        "no /swim unless free"
+    );
     let window = last_period(&imposed);
     let (thrust, drag) = (
         mean(window, |r| r.loads.thrust),
