@@ -22,6 +22,8 @@ pub mod record;
 pub mod serde_points;
 pub mod sim;
 pub mod spline;
+pub mod summary;
+pub mod sweep;
 pub mod validate;
 
 /// A point or vector in the X-Z plane (X streamwise, Z lateral).

@@ -16,6 +16,9 @@ use undulate::record::mcap_sink::{McapSink, WriteFailed};
 use undulate::record::reader::{ReadError, Recording, export_csv};
 use undulate::record::{Sink, topics};
 use undulate::sim::{Checkpoint, Checkpoints, RunOutcome, Simulation};
+use undulate::summary::{StepFigures, summarise};
+use undulate::sweep::SweepError;
+use undulate::sweep::cli::SweepArgs;
 
 /// println! that ends the program quietly when stdout is a closed pipe (`undulate bench | head`)
 /// instead of panicking; everything printed this way comes after the recording is closed.
@@ -157,6 +160,25 @@ enum Command {
     /// PIV files: inspect, convert, and compare with a recording's flow field.
     #[command(subcommand)]
     Piv(PivCommand),
+    /// Parameter sweeps: run them here (--jobs N) or on Slurm (--slurm), follow, collect.
+    Sweep(SweepArgs),
+    /// Draw a summary figure of a sweep's table against one or two swept parameters.
+    Plot {
+        /// The sweep's results.csv (or its directory).
+        table: PathBuf,
+        /// The swept parameter on the horizontal axis.
+        #[arg(long)]
+        x: String,
+        /// A second swept parameter: one line per value.
+        #[arg(long)]
+        x2: Option<String>,
+        /// The summary figure (a column of the table).
+        #[arg(long)]
+        y: String,
+        /// Output figure, .png or .svg.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Run the validation anchors and print reference, computed and error.
     Validate,
     /// Time a case: per-step cost with and without recoil, and of the MCAP and Rerun sinks.
@@ -318,7 +340,9 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            if e.downcast_ref::<UsageError>().is_some() || e.downcast_ref::<InputError>().is_some()
+            if e.downcast_ref::<UsageError>().is_some()
+                || e.downcast_ref::<InputError>().is_some()
+                || e.downcast_ref::<SweepError>().is_some()
             {
                 ExitCode::from(2)
             } else {
@@ -575,6 +599,17 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             print_out(&text)?;
             Ok(ExitCode::SUCCESS)
         }
+        Command::Sweep(args) => undulate::sweep::cli::dispatch(args),
+        Command::Plot {
+            table,
+            x,
+            x2,
+            y,
+            out,
+        } => {
+            undulate::sweep::plot::plot(&table, &x, x2.as_deref(), &y, &out)?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Validate => validate(),
         Command::Bench { case, set } => bench(&case, &set),
     }
@@ -724,7 +759,7 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
             .expect("valid template"),
     );
     // Grows with the run; nothing is reserved in proportion to the step count.
-    let mut history: Vec<Summary> = Vec::new();
+    let mut history: Vec<StepFigures> = Vec::new();
     // The bending moment over the last period, for its wave speed.
     let period = case.midline().period();
     let dt = sim.dt;
@@ -737,27 +772,12 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
     let outcome = sim.run(
         &mut sinks,
         |rec| {
-            history.push(Summary {
-                cl: rec.loads.cl,
-                ct: rec.loads.ct,
-                thrust: rec.loads.thrust,
-                thrust_impulse: rec.loads.thrust_impulse,
-                power: rec.loads.power,
-                r_x: rec.recoil.r_x,
-                r_z: rec.recoil.r_z,
-                theta: rec.recoil.theta,
-                solves: rec.recoil.active.then_some(rec.recoil.evaluations),
-                drag: rec.drag.as_ref().map(|d| {
-                    let flagged = d.backflow_upper.iter().chain(&d.backflow_lower);
-                    (d.cd, flagged.filter(|b| **b).count(), 2 * d.s.len())
-                }),
-                beam: rec.beam.as_ref().map(|b| {
-                    let max = |v: &[f64]| v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
-                    let tail = (b.tail_m.abs() / max(&b.m))
-                        .max(b.tail_f.abs().max(b.tail_g.abs()) / max(&b.f).max(max(&b.g)));
-                    (b.power_total, if rec.recoil.active { tail } else { 0.0 })
-                }),
-            });
+            history.push(StepFigures::new(
+                &rec.loads,
+                &rec.recoil,
+                rec.drag.as_ref(),
+                rec.beam.as_ref(),
+            ));
             if let Some(b) = &rec.beam {
                 moments.push_back((rec.t(), b.m.clone()));
                 if moments.len() > period_steps {
@@ -796,24 +816,8 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
         return Ok(ExitCode::from(130));
     }
 
-    let per = case
-        .midline()
-        .period()
-        .map(|p| (p / dt).round() as usize)
-        .filter(|&n| n > 0 && n <= history.len());
-    let window = &history[history.len() - per.unwrap_or(history.len())..];
-    let mean =
-        |f: fn(&Summary) -> f64| window.iter().map(f).sum::<f64>() / window.len().max(1) as f64;
-    let range = |f: fn(&Summary) -> f64| {
-        let (lo, hi) = window
-            .iter()
-            .map(f)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                (lo.min(v), hi.max(v))
-            });
-        0.5 * (hi - lo)
-    };
-    let steps = history.len();
+    let sum = summarise(&case, dt, &history);
+    let steps = sum.steps;
     let written = if no_mcap {
         "no MCAP written".to_string()
     } else {
@@ -821,7 +825,7 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
         let per_step = kb / steps.max(1) as f64;
         format!("{} ({kb:.1} kB, {per_step:.2} kB/step)", out.display())
     };
-    let over = if per.is_some() {
+    let over = if sum.last_period {
         "the last period"
     } else {
         "the run"
@@ -830,58 +834,45 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
         "{}: {steps} steps in {wall:.2} s ({:.2} ms/step); mean C_T = {:.6}, mean C_L = {:.6} over {over}; {written}",
         case.name,
         1e3 * wall / steps.max(1) as f64,
-        mean(|h| h.ct),
-        mean(|h| h.cl),
+        sum.mean_ct,
+        sum.mean_cl,
     );
     if !case.is_steady() {
-        let (thrust, by_impulse, power) = (
-            mean(|h| h.thrust),
-            mean(|h| h.thrust_impulse),
-            mean(|h| h.power),
-        );
+        let (thrust, by_impulse) = (sum.mean_thrust, sum.mean_thrust_impulse);
         say!(
-            "forces two ways over {over}: mean thrust {thrust:.6} from the pressure jump and suction, {by_impulse:.6} from the fluid impulse ({:.2}% apart); mean power {power:.6}, Froude efficiency thrust U / power = {:.4}",
+            "forces two ways over {over}: mean thrust {thrust:.6} from the pressure jump and suction, {by_impulse:.6} from the fluid impulse ({:.2}% apart); mean power {:.6}, Froude efficiency thrust U / power = {:.4}",
             100.0 * (thrust - by_impulse).abs() / thrust.abs().max(by_impulse.abs()),
-            thrust * case.speed() / power,
+            sum.mean_power,
+            sum.efficiency,
         );
     }
-    let solves: Vec<f64> = history
-        .iter()
-        .filter_map(|h| h.solves)
-        .map(|n| n as f64)
-        .collect();
-    if !solves.is_empty() {
+    if sum.recoil_steps > 0 {
         say!(
             "recoil: amplitude over {over} R = {:.5}, Theta = {:.5} rad; {} steps with recoil at {:.1} panel solves each (a plain step is 1; `undulate bench` times it)",
-            range(|h| h.r_z),
-            range(|h| h.theta),
-            solves.len(),
-            solves.iter().sum::<f64>() / solves.len() as f64
+            sum.recoil_amplitude,
+            sum.theta_amplitude,
+            sum.recoil_steps,
+            sum.mean_solves,
         );
     }
-    let with_drag: Vec<(f64, usize, usize)> = window.iter().filter_map(|h| h.drag).collect();
-    if !with_drag.is_empty() {
-        let all: Vec<(f64, usize, usize)> = history.iter().filter_map(|h| h.drag).collect();
+    if let Some(cd) = sum.mean_cd {
         let re = case.boundary_layer.as_ref().map_or(f64::NAN, |b| b.re);
         say!(
-            "boundary layer: mean C_D = {:.5} over {over} (flat plate, both sides: 2.656/sqrt(Re) = {:.5}); backflow at {} of {} station-steps",
-            with_drag.iter().map(|d| d.0).sum::<f64>() / with_drag.len() as f64,
+            "boundary layer: mean C_D = {cd:.5} over {over} (flat plate, both sides: 2.656/sqrt(Re) = {:.5}); backflow at {} of {} station-steps",
             2.656 / re.sqrt(),
-            all.iter().map(|d| d.1).sum::<usize>(),
-            all.iter().map(|d| d.2).sum::<usize>(),
+            sum.backflow.0,
+            sum.backflow.1,
         );
     }
-    if case.recoil.streamwise && !solves.is_empty() {
+    if case.recoil.streamwise && sum.recoil_steps > 0 {
         say!(
             "full recoil: R_X = {:.5} at the end (range over {over} {:.5})",
-            history.last().map_or(0.0, |h| h.r_x),
-            range(|h| h.r_x),
+            sum.r_x_end,
+            sum.r_x_range,
         );
     }
-    let beams: Vec<(f64, f64)> = window.iter().filter_map(|h| h.beam).collect();
-    if !beams.is_empty() {
+    if let (Some(max_m), Some(power)) = (sum.max_moment, sum.mean_beam_power) {
         let (t, m): (Vec<f64>, Vec<Vec<f64>>) = moments.into_iter().unzip();
-        let max_m = m.iter().flatten().fold(0.0, |a: f64, x| a.max(x.abs()));
         // A wave that crosses 0.2 < s < 0.8 in under a twelfth of a period (30 degrees of
         // phase) is reported as standing.
         let speed = period
@@ -894,14 +885,9 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
                 })
             })
             .unwrap_or_else(|| "none".to_string());
-        let tail = history
-            .iter()
-            .filter_map(|h| h.beam)
-            .map(|b| b.1)
-            .fold(0.0, f64::max);
         say!(
-            "beam: max |M| = {max_m:.5} over {over}, M wave speed {speed} (zero crossings on 0.2 < s < 0.8), mean power {:.5}; tail values after t_r at most {tail:.1e} of the body's largest",
-            beams.iter().map(|b| b.0).sum::<f64>() / beams.len() as f64,
+            "beam: max |M| = {max_m:.5} over {over}, M wave speed {speed} (zero crossings on 0.2 < s < 0.8), mean power {power:.5}; tail values after t_r at most {:.1e} of the body's largest",
+            sum.beam_tail,
         );
     }
     Ok(match outcome {
@@ -988,24 +974,6 @@ fn validate() -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::FAILURE
     })
-}
-
-/// What `run` keeps of each step for its summary.
-struct Summary {
-    cl: f64,
-    ct: f64,
-    thrust: f64,
-    thrust_impulse: f64,
-    power: f64,
-    r_x: f64,
-    r_z: f64,
-    theta: f64,
-    /// Panel solves of the step when recoil was active.
-    solves: Option<u64>,
-    /// Drag coefficient and backflow station count, once the boundary layer exerts drag.
-    drag: Option<(f64, usize, usize)>,
-    /// Power and the largest tail value on the scale of the body's largest, with a beam.
-    beam: Option<(f64, f64)>,
 }
 
 /// Wall time of every step of a run into `sinks`, and whether recoil was active.

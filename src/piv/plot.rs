@@ -120,25 +120,53 @@ pub struct Figure<'a> {
     pub caption: &'a str,
 }
 
+/// A figure drawn on any plotters backend (the PIV comparison, the sweep figures).
+pub trait Drawing {
+    /// Width and height in pixels.
+    fn size(&self) -> (u32, u32);
+    /// Draws the figure on `root`.
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// The comparison figure with its layout.
+struct Laid<'a>(&'a Figure<'a>, Layout);
+
+impl Drawing for Laid<'_> {
+    fn size(&self) -> (u32, u32) {
+        (self.1.w, self.1.h)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw(root, self.0, &self.1)
+    }
+}
+
 /// Writes the figure as SVG (atomically).
 pub fn write_svg(fig: &Figure, path: &Path) -> Result<()> {
-    let lay = layout(fig)?;
-    let mut svg = String::new();
-    let root = SVGBackend::with_string(&mut svg, (lay.w, lay.h)).into_drawing_area();
-    draw(root, fig, &lay)?;
-    write_atomic(path, svg.as_bytes())
+    svg_file(&Laid(fig, layout(fig)?), path)
 }
 
 /// Writes the figure as PNG (atomically): 640 px high, 600–900 px per panel, ≥ 900 px wide.
 pub fn write_png(fig: &Figure, path: &Path) -> Result<()> {
-    let lay = layout(fig)?;
-    let (w, h) = (lay.w, lay.h);
+    png_file(&Laid(fig, layout(fig)?), path)
+}
+
+/// Writes a drawing as SVG (atomically).
+pub fn svg_file(d: &impl Drawing, path: &Path) -> Result<()> {
+    let mut svg = String::new();
+    d.draw(SVGBackend::with_string(&mut svg, d.size()).into_drawing_area())?;
+    write_atomic(path, svg.as_bytes())
+}
+
+/// Writes a drawing as PNG (atomically).
+pub fn png_file(d: &impl Drawing, path: &Path) -> Result<()> {
+    let (w, h) = d.size();
     let mut rgb = vec![255u8; w as usize * h as usize * 3];
-    draw(
-        BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
-        fig,
-        &lay,
-    )?;
+    d.draw(BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area())?;
     let mut bytes = Vec::new();
     let mut enc = png::Encoder::new(&mut bytes, w, h);
     enc.set_color(png::ColorType::Rgb);
@@ -227,7 +255,7 @@ fn layout(fig: &Figure) -> Result<Layout> {
 }
 
 /// Registers the bundled font once (text layout needs it on every backend).
-fn register() -> Result<()> {
+pub fn register() -> Result<()> {
     static DONE: OnceLock<bool> = OnceLock::new();
     let ok = *DONE
         .get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok());
@@ -236,7 +264,7 @@ fn register() -> Result<()> {
 }
 
 /// Text style of the given pixel size in the bundled font.
-fn font(size: f64) -> TextStyle<'static> {
+pub fn font(size: f64) -> TextStyle<'static> {
     (FAMILY, size).into_font().color(&BLACK)
 }
 

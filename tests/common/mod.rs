@@ -8,14 +8,21 @@ use std::process::{Command, Output, Stdio};
 /// Whether a test's outside requirement `what` is met. Outside CI a missing one skips the
 /// test with a message; in CI (which installs everything, .ci/run) it fails the test.
 pub fn required(available: bool, what: &str) -> bool {
+    required_as(
+        available,
+        what,
+        "pip install -r tests/python/requirements.txt",
+    )
+}
+
+/// [`required`], with how to install `what` in the message.
+pub fn required_as(available: bool, what: &str, install: &str) -> bool {
     if !available {
         assert!(
             std::env::var_os("CI").is_none(),
             "CI must install {what} (.ci/run)"
         );
-        eprintln!(
-            "SKIPPED: {what} is not installed (pip install -r tests/python/requirements.txt)"
-        );
+        eprintln!("SKIPPED: {what} is not installed ({install})");
     }
     available
 }

@@ -1,0 +1,255 @@
+//! The figures that summarise a run (mean thrust, power, efficiency, recoil amplitude,
+//! drag, bending moment, self-propelled speed), from its steps: one computation for the
+//! summary `undulate run` prints as it runs and for the table `undulate sweep collect` builds
+//! from the recordings.
+
+use crate::case::Case;
+use crate::record::messages::{Beam, Drag, Loads, Recoil};
+use crate::record::reader::Recording;
+use anyhow::Context;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// What a summary keeps of one step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepFigures {
+    pub cl: f64,
+    pub ct: f64,
+    pub thrust: f64,
+    pub thrust_impulse: f64,
+    pub power: f64,
+    pub r_x: f64,
+    pub r_z: f64,
+    pub theta: f64,
+    /// Panel solves of the step when recoil was active.
+    pub solves: Option<u64>,
+    /// The viscous drag, once the boundary layer exerts it.
+    pub drag: Option<DragFigures>,
+    /// The beam's figures, with a beam.
+    pub beam: Option<BeamFigures>,
+    /// The swimming speed (`/swim.speed`), when the body swims freely.
+    pub swim_speed: Option<f64>,
+}
+
+/// The drag figures of one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DragFigures {
+    /// Drag coefficient C_D.
+    pub cd: f64,
+    /// Total drag force.
+    pub total: f64,
+    /// Stations flagged for backflow, of all stations (both sides).
+    pub backflow: usize,
+    pub stations: usize,
+}
+
+/// The beam figures of one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeamFigures {
+    /// Power of the internal moment.
+    pub power: f64,
+    /// The largest tail value on the scale of the body's largest (0 before recoil is active).
+    pub tail: f64,
+    /// The largest |M(s)| along the body.
+    pub max_moment: f64,
+}
+
+impl StepFigures {
+    /// The figures of one step from its messages.
+    pub fn new(loads: &Loads, recoil: &Recoil, drag: Option<&Drag>, beam: Option<&Beam>) -> Self {
+        let max = |v: &[f64]| v.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+        StepFigures {
+            cl: loads.cl,
+            ct: loads.ct,
+            thrust: loads.thrust,
+            thrust_impulse: loads.thrust_impulse,
+            power: loads.power,
+            r_x: recoil.r_x,
+            r_z: recoil.r_z,
+            theta: recoil.theta,
+            solves: recoil.active.then_some(recoil.evaluations),
+            drag: drag.map(|d| DragFigures {
+                cd: d.cd,
+                total: d.total,
+                backflow: d
+                    .backflow_upper
+                    .iter()
+                    .chain(&d.backflow_lower)
+                    .filter(|b| **b)
+                    .count(),
+                stations: 2 * d.s.len(),
+            }),
+            beam: beam.map(|b| {
+                let tail = (b.tail_m.abs() / max(&b.m))
+                    .max(b.tail_f.abs().max(b.tail_g.abs()) / max(&b.f).max(max(&b.g)));
+                BeamFigures {
+                    power: b.power_total,
+                    tail: if recoil.active { tail } else { 0.0 },
+                    max_moment: max(&b.m),
+                }
+            }),
+            swim_speed: None,
+        }
+    }
+}
+
+/// A run's summary figures: means and amplitudes over the last period for periodic motions
+/// (over the whole run otherwise).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    pub steps: usize,
+    /// Whether the window is the last period (else the whole run).
+    pub last_period: bool,
+    pub mean_cl: f64,
+    pub mean_ct: f64,
+    /// Mean thrust from the pressure jump and suction.
+    pub mean_thrust: f64,
+    /// Mean thrust from the fluid impulse.
+    pub mean_thrust_impulse: f64,
+    pub mean_power: f64,
+    /// Froude efficiency: mean thrust times U over mean power.
+    pub efficiency: f64,
+    /// Half the peak-to-peak of R_Z and Theta over the window.
+    pub recoil_amplitude: f64,
+    pub theta_amplitude: f64,
+    /// Steps with recoil active (whole run) and their mean panel solves.
+    pub recoil_steps: usize,
+    pub mean_solves: f64,
+    /// R_X at the end and its half range over the window.
+    pub r_x_end: f64,
+    pub r_x_range: f64,
+    /// Mean C_D and mean drag force over the window, with the boundary layer.
+    pub mean_cd: Option<f64>,
+    pub mean_drag: Option<f64>,
+    /// Backflow-flagged station-steps and all station-steps (whole run).
+    pub backflow: (usize, usize),
+    /// Largest |M| over the window, mean beam power, largest tail value after t_r.
+    pub max_moment: Option<f64>,
+    pub mean_beam_power: Option<f64>,
+    pub beam_tail: f64,
+    /// Mean swimming speed over the window (free swimming: the self-propelled speed).
+    pub swim_speed: Option<f64>,
+}
+
+/// The steps of one period of `case` (None when the motion is not periodic or the run is
+/// shorter than a period).
+pub fn period_steps(case: &Case, dt: f64, steps: usize) -> Option<usize> {
+    case.midline()
+        .period()
+        .map(|p| (p / dt).round() as usize)
+        .filter(|&n| n > 0 && n <= steps)
+}
+
+/// The summary of a run of `case` with time step `dt` whose steps gave `history`.
+pub fn summarise(case: &Case, dt: f64, history: &[StepFigures]) -> Summary {
+    let per = period_steps(case, dt, history.len());
+    let window = &history[history.len() - per.unwrap_or(history.len())..];
+    let mean_of = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let mean = |f: fn(&StepFigures) -> f64| mean_of(&window.iter().map(f).collect::<Vec<_>>());
+    let range = |f: fn(&StepFigures) -> f64| {
+        let (lo, hi) = window
+            .iter()
+            .map(f)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+        0.5 * (hi - lo)
+    };
+    let some_mean = |v: Vec<f64>| (!v.is_empty()).then(|| mean_of(&v));
+    let solves: Vec<f64> = history
+        .iter()
+        .filter_map(|h| h.solves)
+        .map(|n| n as f64)
+        .collect();
+    let drags: Vec<DragFigures> = window.iter().filter_map(|h| h.drag).collect();
+    let beams: Vec<BeamFigures> = window.iter().filter_map(|h| h.beam).collect();
+    let (thrust, power) = (mean(|h| h.thrust), mean(|h| h.power));
+    Summary {
+        steps: history.len(),
+        last_period: per.is_some(),
+        mean_cl: mean(|h| h.cl),
+        mean_ct: mean(|h| h.ct),
+        mean_thrust: thrust,
+        mean_thrust_impulse: mean(|h| h.thrust_impulse),
+        mean_power: power,
+        efficiency: thrust * case.speed() / power,
+        recoil_amplitude: range(|h| h.r_z),
+        theta_amplitude: range(|h| h.theta),
+        recoil_steps: solves.len(),
+        mean_solves: mean_of(&solves),
+        r_x_end: history.last().map_or(0.0, |h| h.r_x),
+        r_x_range: range(|h| h.r_x),
+        mean_cd: some_mean(drags.iter().map(|d| d.cd).collect()),
+        mean_drag: some_mean(drags.iter().map(|d| d.total).collect()),
+        backflow: history
+            .iter()
+            .filter_map(|h| h.drag)
+            .fold((0, 0), |(b, n), d| (b + d.backflow, n + d.stations)),
+        max_moment: beams.iter().map(|b| b.max_moment).reduce(f64::max),
+        mean_beam_power: some_mean(beams.iter().map(|b| b.power).collect()),
+        beam_tail: history
+            .iter()
+            .filter_map(|h| h.beam)
+            .map(|b| b.tail)
+            .fold(0.0, f64::max),
+        swim_speed: some_mean(window.iter().filter_map(|h| h.swim_speed).collect()),
+    }
+}
+
+/// The case and summary of a recording: its steps read back from `/loads`, `/recoil`,
+/// `/drag`, `/beam` and `/swim` (steps without `/loads` and `/recoil` are not counted).
+pub fn from_recording(path: &Path) -> anyhow::Result<(Case, Summary)> {
+    #[derive(Default)]
+    struct Step {
+        loads: Option<Loads>,
+        recoil: Option<Recoil>,
+        drag: Option<Drag>,
+        beam: Option<Beam>,
+        speed: Option<f64>,
+    }
+    let mut steps: BTreeMap<u64, Step> = BTreeMap::new();
+    let mut case_toml = None;
+    let rec = Recording::open_with(path, |item| {
+        use crate::record::reader::Item;
+        match item {
+            Item::Metadata("case", meta) => case_toml = meta.get("toml").cloned(),
+            Item::Message { topic, data, .. } => {
+                let json: serde_json::Value = serde_json::from_slice(data)?;
+                let step = json["step"].as_u64().context("a message without step")?;
+                let s = steps.entry(step).or_default();
+                match topic {
+                    "/loads" => s.loads = Some(serde_json::from_value(json)?),
+                    "/recoil" => s.recoil = Some(serde_json::from_value(json)?),
+                    "/drag" => s.drag = Some(serde_json::from_value(json)?),
+                    "/beam" => s.beam = Some(serde_json::from_value(json)?),
+                    "/swim" => s.speed = json["speed"].as_f64(),
+                    _ => {}
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    });
+    rec.with_context(|| format!("reading {}", path.display()))?;
+    let toml = case_toml.with_context(|| format!("{} has no case metadata", path.display()))?;
+    let case =
+        Case::parse(&toml, &[]).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.0))?;
+    let (dt, _) = case
+        .timing()
+        .map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.0))?;
+    let history: Vec<StepFigures> = steps
+        .values()
+        .filter_map(|s| {
+            let mut f = StepFigures::new(
+                s.loads.as_ref()?,
+                s.recoil.as_ref()?,
+                s.drag.as_ref(),
+                s.beam.as_ref(),
+            );
+            f.swim_speed = s.speed;
+            Some(f)
+        })
+        .collect();
+    let summary = summarise(&case, dt, &history);
+    Ok((case, summary))
+}
