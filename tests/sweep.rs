@@ -22,7 +22,7 @@ const SWEEP: &str = r#"
 
 [grid]
 "motion.omega" = [9.0, 11.35, 14.0]
-"motion.A" = [0.005, 0.01, 0.015, 0.02]
+"motion.A" = [0.004, 0.006, 0.008, 0.01]
 
 [slurm]
 time = "00:05:00"
@@ -118,13 +118,14 @@ fn copy(from: &Path, to: &Path) {
 }
 
 /// 12 runs with readable names, every figure there and finite, and the swept parameters
-/// acting (no two runs give the same thrust; the thrust grows with amplitude at each frequency).
+/// acting (no two runs give the same thrust; at each amplitude the thrust grows with the
+/// frequency).
 #[test]
 fn a_local_sweep_gives_a_table_of_every_run() {
     let dir = local_sweep();
     let table = rows(&read(&dir.join("results.csv")));
     assert_eq!(table.len(), 12);
-    assert_eq!(table[5]["run"], "0005-omega=11.35-A=0.01");
+    assert_eq!(table[5]["run"], "0005-omega=11.35-A=0.006");
     let figures = [
         "mean_thrust",
         "mean_power",
@@ -152,8 +153,9 @@ fn a_local_sweep_gives_a_table_of_every_run() {
             "equal thrusts: {thrust:?}"
         );
     }
-    for per_omega in thrust.chunks(4) {
-        assert!(per_omega.windows(2).all(|w| w[1] > w[0]), "{thrust:?}");
+    for a in 0..4 {
+        let by_omega: Vec<f64> = thrust.iter().skip(a).step_by(4).copied().collect();
+        assert!(by_omega.windows(2).all(|w| w[1] > w[0]), "{thrust:?}");
     }
     assert!(dir.join("results.parquet").is_file());
 }

@@ -405,26 +405,26 @@ mod tests {
     #[test]
     fn grid_and_zip_expand_in_file_order() {
         let s = load(
-            "base = \"eel-recoil\"\n[grid]\n\"motion.omega\" = [11.35, 12.0]\n\"motion.A\" = [0.01, 0.02, 0.03]\n\
+            "base = \"eel-recoil\"\n[grid]\n\"motion.omega\" = [11.35, 12.0]\n\"motion.A\" = [0.004, 0.006, 0.008]\n\
              [zip]\n\"body.N\" = [40, 50]\n\"time.steps_per_period\" = [40, 50]\n",
         )
         .unwrap();
         assert_eq!(s.runs.len(), 12);
         assert_eq!(
             s.runs[0].name,
-            "0000-omega=11.35-A=0.01-N=40-steps_per_period=40"
+            "0000-omega=11.35-A=0.004-N=40-steps_per_period=40"
         );
         assert_eq!(
             s.runs[3].name,
-            "0003-omega=11.35-A=0.02-N=50-steps_per_period=50"
+            "0003-omega=11.35-A=0.006-N=50-steps_per_period=50"
         );
         assert_eq!(
             s.runs[11].name,
-            "0011-omega=12.0-A=0.03-N=50-steps_per_period=50"
+            "0011-omega=12.0-A=0.008-N=50-steps_per_period=50"
         );
         assert_eq!(
             s.overrides(&s.runs[6])[..2],
-            ["motion.omega=12.0".to_string(), "motion.A=0.01".into()]
+            ["motion.omega=12.0".to_string(), "motion.A=0.004".into()]
         );
     }
 
