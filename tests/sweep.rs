@@ -10,24 +10,10 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 use std::time::SystemTime;
 
-/// The base case of the test sweep (`eel-free` once free swimming is in).
-const BASE: &str = "eel-recoil";
-/// Short runs (3 periods of 40 steps, 40 panels) with the beam: 12 runs take ~20 s on 2 cores.
-const SWEEP: &str = r#"
-[set]
-"time.periods" = 3
-"time.steps_per_period" = 40
-"body.N" = 40
-"beam.model" = "large"
-
-[grid]
-"motion.omega" = [9.0, 11.35, 14.0]
-"motion.A" = [0.004, 0.006, 0.008, 0.01]
-
-[slurm]
-time = "00:05:00"
-mem = "500M"
-"#;
+/// The sweep: the eel-recoil base case (`base = "eel-free"` there once free swimming is in),
+/// short runs (3 periods of 40 steps, 40 panels) with the beam, 3 frequencies x 4 amplitudes;
+/// its 12 runs take ~11 s on 2 cores. The file the README's figure comes from.
+const SWEEP: &str = include_str!("../docs/sweep-eel.toml");
 
 fn undulate(args: &[&str]) -> Output {
     let out = common::undulate(args);
@@ -43,7 +29,7 @@ fn undulate(args: &[&str]) -> Output {
 /// Writes the test sweep file into `dir`.
 fn sweep_file(dir: &Path) -> PathBuf {
     let file = dir.join("eel.toml");
-    std::fs::write(&file, format!("base = \"{BASE}\"\n{SWEEP}")).unwrap();
+    std::fs::write(&file, SWEEP).unwrap();
     file
 }
 
@@ -253,7 +239,7 @@ fn bad_sweeps_name_the_field() {
         ("[slurm]\nqueue = \"x\"\n", "queue"),
     ] {
         let file = tmp.path().join("bad.toml");
-        std::fs::write(&file, format!("base = \"{BASE}\"\n{text}")).unwrap();
+        std::fs::write(&file, format!("base = \"eel-recoil\"\n{text}")).unwrap();
         let out = undulate(&["sweep", file.to_str().unwrap(), "--list"]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{err}");
