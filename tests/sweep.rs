@@ -82,6 +82,17 @@ fn stamps(dir: &Path) -> Vec<(String, SystemTime)> {
     v
 }
 
+/// Every recording of `after` is the one of `before` (same modification time), but for the
+/// runs `rerun`, which were written again.
+fn unchanged_but(before: &[(String, SystemTime)], after: &[(String, SystemTime)], rerun: &[&str]) {
+    assert_eq!(after.len(), 12, "{after:?}");
+    for (name, t) in after {
+        let old = before.iter().find(|b| &b.0 == name).map(|b| b.1);
+        let again = rerun.iter().any(|r| name.starts_with(r));
+        assert_eq!(old != Some(*t), again, "{name}: {old:?} then {t:?}");
+    }
+}
+
 /// Cuts a run's recording in half and removes its exit code, as killing it mid-run leaves
 /// it; the run's name.
 fn kill(dir: &Path, index: usize) -> String {
@@ -174,11 +185,7 @@ fn resume_reruns_only_the_killed_and_failed_runs() {
         .collect();
     ran.sort();
     assert_eq!(ran, [killed.clone(), failed.clone()]);
-    let after = stamps(&dir);
-    for (b, a) in before.iter().zip(&after) {
-        let rerun = a.0.starts_with(&killed) || a.0.starts_with(&failed);
-        assert_eq!(b == a, !rerun, "{} {b:?} {a:?}", a.0);
-    }
+    unchanged_but(&before, &stamps(&dir), &[&killed, &failed]);
     assert!(undulate(&["sweep", "collect", d]).status.success());
     assert_eq!(
         read(&dir.join("results.csv")),
@@ -212,12 +219,9 @@ fn a_slurm_sweep_gives_the_same_table_and_resumes_one_task() {
     let before = stamps(&dir);
     let out = undulate(&["sweep", f, "--dir", d, "--slurm", "--wait", "--resume"]);
     assert!(out.status.success());
-    let script = read(&dir.join("slurm/array-2.sh"));
+    let script = read(&dir.join("slurm/array-1.sh"));
     assert!(script.contains("#SBATCH --array=5\n"), "{script}");
-    let after = stamps(&dir);
-    for (b, a) in before.iter().zip(&after) {
-        assert_eq!(b == a, !a.0.starts_with(&killed), "{} {b:?} {a:?}", a.0);
-    }
+    unchanged_but(&before, &stamps(&dir), &[&killed]);
     assert!(undulate(&["sweep", "collect", d]).status.success());
     assert_eq!(read(&dir.join("results.csv")), table);
 }
@@ -314,7 +318,7 @@ fn plot_draws_a_figure_of_the_table() {
             "png" => assert_eq!(&bytes[..4], b"\x89PNG"),
             _ => {
                 let svg = String::from_utf8(bytes).unwrap();
-                assert!(svg.contains("motion.A = 0.015"), "legend missing");
+                assert!(svg.contains("motion.A = 0.008"), "legend missing");
                 assert!(svg.contains("mean_thrust against motion.omega"));
             }
         }

@@ -22,8 +22,11 @@ pub struct Table {
     pub columns: Vec<Column>,
 }
 
+/// A summary figure of a run, if it has it.
+pub type Figure = fn(&Summary) -> Option<f64>;
+
 /// The summary figures of the table, by column name.
-pub const FIGURES: &[(&str, fn(&Summary) -> Option<f64>)] = &[
+pub const FIGURES: &[(&str, Figure)] = &[
     ("steps", |s| Some(s.steps as f64)),
     ("mean_thrust", |s| Some(s.mean_thrust)),
     ("mean_thrust_impulse", |s| Some(s.mean_thrust_impulse)),
