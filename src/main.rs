@@ -12,8 +12,9 @@ use undulate::case::{BUILTIN, Case, CaseError};
 use undulate::field::output::Field;
 use undulate::field::{FrameKind, GridSpec, Sampling, Snapshot, StepSelector};
 use undulate::piv::cli::{InputError, PivCommand};
+use undulate::record::export::{ExportError, Selection};
 use undulate::record::mcap_sink::{McapSink, WriteFailed};
-use undulate::record::reader::{ReadError, Recording, export_csv};
+use undulate::record::reader::{ReadError, Recording};
 use undulate::record::{Sink, topics};
 use undulate::sim::{Checkpoint, Checkpoints, RunOutcome, Simulation};
 
@@ -91,14 +92,24 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Write the scalar fields of one topic as CSV to standard output.
+    /// Write topics as CSV: scalar fields one row per step; with array fields the long
+    /// format, one row per element (step, t, index, fields).
     Export {
         file: PathBuf,
-        #[arg(long, default_value = "/loads")]
-        topic: String,
-        /// Comma-separated field names [default: every scalar field].
+        /// A topic, or a topic and its fields: /loads or /loads:t,cl,dp (repeatable).
+        #[arg(
+            long = "topic",
+            value_name = "TOPIC[:FIELDS]",
+            default_value = "/loads"
+        )]
+        topics: Vec<String>,
+        /// Comma-separated field names of the one topic [default: every scalar field].
         #[arg(long, value_delimiter = ',')]
         fields: Vec<String>,
+        /// Output file for one topic; a directory (one TOPIC.csv each) for several
+        /// [default: standard output, one topic].
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// CSV output (the only format so far).
         #[arg(long, default_value_t = true)]
         csv: bool,
@@ -432,16 +443,35 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
         Command::Recover { file, out } => recover(&file, &out),
         Command::Export {
             file,
-            topic,
+            topics,
             fields,
+            out,
             csv: _,
         } => {
+            let mut topics = topics
+                .iter()
+                .map(|t| t.parse::<Selection>().map_err(UsageError))
+                .collect::<Result<Vec<_>, _>>()?;
+            if !fields.is_empty() {
+                let [one] = topics.as_mut_slice() else {
+                    return Err(UsageError(
+                        "--fields: with several topics give the fields as --topic TOPIC:FIELDS"
+                            .into(),
+                    )
+                    .into());
+                };
+                one.fields.extend(fields);
+            }
+            if let Some(out) = &out {
+                not_an_input("--out", out, std::slice::from_ref(&file))?;
+            }
             let rec = open_recording(&file)?;
-            let stdout = std::io::stdout();
-            match export_csv(&rec, &topic, &fields, &mut stdout.lock()) {
+            match undulate::record::export::export(&rec, &topics, out.as_deref()) {
                 Err(e) if is_broken_pipe(&e) => Ok(ExitCode::SUCCESS),
-                Err(e) if is_read_error(&e) => Err(e),
-                Err(e) => Err(UsageError(format!("{e:#}")).into()),
+                Err(e) if e.downcast_ref::<ExportError>().is_some() => {
+                    Err(UsageError(format!("{e:#}")).into())
+                }
+                Err(e) => Err(e),
                 Ok(_) => Ok(ExitCode::SUCCESS),
             }
         }
@@ -632,11 +662,6 @@ fn partial_hint(file: &Path) -> String {
     }
 }
 
-fn is_read_error(e: &anyhow::Error) -> bool {
-    e.downcast_ref::<undulate::record::reader::ReadError>()
-        .is_some()
-}
-
 /// `undulate recover`: everything readable into a new recording.
 fn recover(file: &Path, out: &Path) -> anyhow::Result<ExitCode> {
     not_an_input("--out", out, &[file.to_path_buf()])?;
@@ -709,7 +734,7 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
     // The viewer sinks first: one that cannot start leaves nothing half-written.
     let mut sinks: Vec<Box<dyn Sink>> = rerun.sinks(&case.name)?;
     if !no_mcap {
-        sinks.insert(0, Box::new(McapSink::create(out, &case.to_toml())?));
+        sinks.insert(0, Box::new(McapSink::create(out, &case)?));
     }
 
     let stop = Arc::new(AtomicBool::new(false));
@@ -1205,7 +1230,7 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
         timed_run(&case, vec![Box::new(timed)])?;
         Ok(1e3 * *spent.lock().expect("not poisoned") / steps)
     };
-    let mcap = McapSink::create(&dir.join("bench.mcap"), &case.to_toml())?;
+    let mcap = McapSink::create(&dir.join("bench.mcap"), &case)?;
     say!(
         "MCAP sink: {:.3} ms/step in the writing thread (the solver runs a step ahead on its own)",
         sink_ms(Box::new(mcap))?

@@ -83,7 +83,11 @@ fn run_writes_a_recording_that_reads_back() {
     let expect: Vec<f64> = solved.iter().map(|r| r.loads.cl).collect();
     assert_eq!(cl, expect);
     let meta = rec.metadata().unwrap();
-    assert_eq!(Case::parse(&meta["case"]["toml"], &[]).unwrap(), case);
+    // The record holds the case resolved (dt and steps explicit, the suction fraction).
+    assert_eq!(
+        Case::parse(&meta["case"]["toml"], &[]).unwrap(),
+        case.resolved().unwrap()
+    );
 
     // inspect and export
     let o = undulate(&["inspect", out.to_str().unwrap()]);
@@ -104,7 +108,7 @@ fn run_writes_a_recording_that_reads_back() {
     assert_eq!(lines.len(), 26);
     let first_cl: f64 = lines[1].split(',').nth(1).unwrap().parse().unwrap();
     assert_eq!(first_cl, expect[0]);
-    let o = undulate(&["export", out.to_str().unwrap(), "--fields", "dp"]);
+    let o = undulate(&["export", out.to_str().unwrap(), "--fields", "dpp"]);
     assert_eq!(o.status.code(), Some(2));
 }
 

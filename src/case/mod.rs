@@ -494,9 +494,24 @@ impl Case {
         Ok(case)
     }
 
-    /// The resolved case as TOML (recorded as metadata with every run).
+    /// The case as TOML.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a case always serialises")
+    }
+
+    /// The case with every choice made explicit: the time step and the number of steps as
+    /// `time.dt` and `time.steps` (whichever of steps_per_period, periods or t_end gave
+    /// them), the suction fraction `suction.a` in use. It runs exactly as `self` does.
+    pub fn resolved(&self) -> Result<Case, CaseError> {
+        let (dt, steps) = self.timing()?;
+        let mut case = self.clone();
+        case.time = TimeSection {
+            dt: Some(dt),
+            steps: Some(steps),
+            ..TimeSection::default()
+        };
+        case.suction.a = Some(self.suction_fraction());
+        Ok(case)
     }
 
     /// Checks every numeric field against its allowed range.

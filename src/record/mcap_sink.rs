@@ -2,6 +2,7 @@
 
 use super::topics;
 use super::{Due, Sink, StepRecord};
+use crate::case::Case;
 use anyhow::Context;
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -253,9 +254,25 @@ impl Drop for McapFile {
 /// Writes every step record to an MCAP file, with the `case` metadata record.
 pub struct McapSink(McapFile);
 
+/// The `case` metadata record: the resolved case as TOML (`undulate run` of it reproduces
+/// the run), its time step `dt` and number of `steps`, and the program's `version` and the
+/// git `commit` it was built from ("unknown" when built outside git).
+pub fn case_metadata(case: &Case) -> anyhow::Result<BTreeMap<String, String>> {
+    let resolved = case.resolved()?;
+    let (dt, steps) = resolved.timing()?;
+    Ok(BTreeMap::from([
+        ("toml".to_string(), resolved.to_toml()),
+        ("dt".to_string(), dt.to_string()),
+        ("steps".to_string(), steps.to_string()),
+        ("program".to_string(), "undulate".to_string()),
+        ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+        ("commit".to_string(), env!("UNDULATE_COMMIT").to_string()),
+    ]))
+}
+
 impl McapSink {
     /// Creates the file and writes the schemas, channels and the `case` metadata record.
-    pub fn create(path: &Path, case_toml: &str) -> anyhow::Result<Self> {
+    pub fn create(path: &Path, case: &Case) -> anyhow::Result<Self> {
         let all = topics::all();
         let channels: Vec<Channel> = all
             .iter()
@@ -265,15 +282,10 @@ impl McapSink {
                 schema: text,
             })
             .collect();
-        let metadata = BTreeMap::from([
-            ("toml".to_string(), case_toml.to_string()),
-            ("program".to_string(), "undulate".to_string()),
-            ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
-        ]);
         Ok(McapSink(McapFile::create(
             path,
             &channels,
-            ("case", metadata),
+            ("case", case_metadata(case)?),
         )?))
     }
 

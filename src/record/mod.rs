@@ -3,6 +3,7 @@
 
 pub mod canonical;
 pub mod detached;
+pub mod export;
 pub mod mcap_sink;
 pub mod messages;
 pub mod reader;

@@ -1,0 +1,140 @@
+//! The `case` metadata record (issue 13, item 4): the resolved case names the time step, the
+//! number of steps and every default in use, with the program version and git commit; the
+//! resolved TOML, run again, reproduces the run message for message.
+
+mod common;
+
+use common::undulate;
+use std::path::Path;
+use std::process::Command;
+use undulate::case::{BUILTIN, Case};
+use undulate::record::reader::{Item, Recording};
+use undulate::record::topics::TOPICS;
+use undulate::sim::Simulation;
+
+/// Every built-in case: its resolved form gives dt and steps explicitly with the same bits,
+/// the suction fraction in use, parses back to itself, is its own resolution, and runs (the
+/// whole run, in lockstep with the original) to the same message bytes on every topic.
+#[test]
+fn resolved_builtin_cases_rerun_to_the_same_messages() {
+    for (name, _) in BUILTIN {
+        let case = Case::load(name, &[]).unwrap();
+        let resolved = case.resolved().unwrap();
+        let (dt, steps) = case.timing().unwrap();
+        assert_eq!(
+            resolved.time.dt.map(f64::to_bits),
+            Some(dt.to_bits()),
+            "{name}"
+        );
+        assert_eq!(resolved.time.steps, Some(steps), "{name}");
+        let t = &resolved.time;
+        assert!(t.periods.is_none() && t.t_end.is_none() && t.steps_per_period.is_none());
+        assert_eq!(resolved.suction.a, Some(case.suction_fraction()), "{name}");
+        let parsed = Case::parse(&resolved.to_toml(), &[]).unwrap();
+        assert_eq!(
+            parsed, resolved,
+            "{name}: the resolved TOML does not parse back"
+        );
+        assert_eq!(
+            parsed.resolved().unwrap(),
+            resolved,
+            "{name}: not idempotent"
+        );
+
+        let (mut a, mut b) = (
+            Simulation::new(&case).unwrap(),
+            Simulation::new(&parsed).unwrap(),
+        );
+        assert_eq!(a.steps, b.steps);
+        for step in 1..=a.steps {
+            let (ra, rb) = (a.advance().unwrap(), b.advance().unwrap());
+            for topic in &TOPICS {
+                let (ja, jb) = (ra.json(topic.id), rb.json(topic.id));
+                assert_eq!(
+                    ja.map(Result::unwrap),
+                    jb.map(Result::unwrap),
+                    "{name}: {} differs at step {step}",
+                    topic.topic
+                );
+            }
+        }
+    }
+}
+
+/// The raw message bytes of a recording by topic, and its `case` metadata record.
+fn contents(
+    path: &Path,
+) -> (
+    Vec<(String, Vec<u8>)>,
+    std::collections::BTreeMap<String, String>,
+) {
+    let rec = Recording::open(path).unwrap();
+    let (mut messages, mut meta) = (Vec::new(), Default::default());
+    rec.for_each(|item| {
+        match item {
+            Item::Message { topic, data, .. } => messages.push((topic.to_string(), data.to_vec())),
+            Item::Metadata("case", m) => meta = m.clone(),
+            _ => {}
+        }
+        Ok(())
+    })
+    .unwrap();
+    (messages, meta)
+}
+
+/// End to end: a run given by built-in name and `--set` overrides of the periods and the
+/// suction-free default records dt, steps, suction.a, version and commit; `undulate run` of
+/// the recorded TOML writes the same messages and the same record.
+#[test]
+fn recorded_toml_reproduces_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("first.mcap");
+    let o = undulate(&[
+        "run",
+        "pitch-heave",
+        "--set",
+        "time.periods=0.3",
+        "--set",
+        "time.steps_per_period=40",
+        "--out",
+        first.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (messages, meta) = contents(&first);
+    assert_eq!(meta["steps"], "12");
+    assert_eq!(meta["dt"], (1.0f64 / 40.0).to_string());
+    assert_eq!(meta["version"], env!("CARGO_PKG_VERSION"));
+    let head = Command::new("git").args(["rev-parse", "HEAD"]).output();
+    match head {
+        Ok(h) if h.status.success() => {
+            assert_eq!(meta["commit"], String::from_utf8_lossy(&h.stdout).trim())
+        }
+        _ => assert_eq!(meta["commit"], "unknown"),
+    }
+    let table: toml::Table = toml::from_str(&meta["toml"]).unwrap();
+    let time = table["time"].as_table().unwrap();
+    assert_eq!(time["dt"].as_float(), Some(1.0 / 40.0));
+    assert_eq!(time["steps"].as_integer(), Some(12));
+    assert_eq!(time.len(), 2, "{time:?}");
+    let a = table["suction"]["a"].as_float().unwrap();
+    assert_eq!(
+        a,
+        4.0 / std::f64::consts::PI.powi(2),
+        "cosine panels' default"
+    );
+
+    let toml_file = dir.path().join("resolved.toml");
+    std::fs::write(&toml_file, &meta["toml"]).unwrap();
+    let again = dir.path().join("again.mcap");
+    let o = undulate(&[
+        "run",
+        toml_file.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (messages2, meta2) = contents(&again);
+    assert_eq!(messages.len(), 12 * 4, "/body /wake /loads /recoil a step");
+    assert!(messages == messages2, "the re-run's messages differ");
+    assert_eq!(meta, meta2);
+}
