@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::undulate;
+use common::undulate_ok;
 use std::path::Path;
 use std::process::Command;
 use undulate::case::{BUILTIN, Case};
@@ -89,7 +89,7 @@ fn contents(
 fn recorded_toml_reproduces_the_run() {
     let dir = tempfile::tempdir().unwrap();
     let first = dir.path().join("first.mcap");
-    let o = undulate(&[
+    undulate_ok(&[
         "run",
         "pitch-heave",
         "--set",
@@ -99,7 +99,6 @@ fn recorded_toml_reproduces_the_run() {
         "--out",
         first.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (messages, meta) = contents(&first);
     assert_eq!(meta["steps"], "12");
     assert_eq!(meta["dt"], (1.0f64 / 40.0).to_string());
@@ -126,13 +125,12 @@ fn recorded_toml_reproduces_the_run() {
     let toml_file = dir.path().join("resolved.toml");
     std::fs::write(&toml_file, &meta["toml"]).unwrap();
     let again = dir.path().join("again.mcap");
-    let o = undulate(&[
+    undulate_ok(&[
         "run",
         toml_file.to_str().unwrap(),
         "--out",
         again.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (messages2, meta2) = contents(&again);
     assert_eq!(messages.len(), 12 * 4, "/body /wake /loads /recoil a step");
     assert!(messages == messages2, "the re-run's messages differ");

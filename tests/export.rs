@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::undulate;
+use common::{undulate, undulate_ok};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use undulate::record::mcap_sink::{Channel, McapFile};
@@ -12,7 +12,7 @@ use undulate::record::reader::Recording;
 /// A 20-step pitch-heave recording in `dir`.
 fn recording(dir: &Path) -> PathBuf {
     let out = dir.join("ph.mcap");
-    let o = undulate(&[
+    undulate_ok(&[
         "run",
         "pitch-heave",
         "--set",
@@ -20,7 +20,6 @@ fn recording(dir: &Path) -> PathBuf {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     out
 }
 
@@ -55,8 +54,7 @@ fn messages(file: &Path, topic: &str) -> Vec<serde_json::Value> {
 fn array_fields_round_trip_in_long_format() {
     let dir = tempfile::tempdir().unwrap();
     let file = recording(dir.path());
-    let o = undulate(&["export", file.to_str().unwrap(), "--topic", "/loads:sc,dp"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = undulate_ok(&["export", file.to_str().unwrap(), "--topic", "/loads:sc,dp"]);
     let table = rows(&o.stdout);
     assert_eq!(table[0], ["step", "t", "index", "sc", "dp"]);
     let recorded = messages(&file, "/loads");
@@ -94,7 +92,7 @@ fn array_fields_round_trip_in_long_format() {
     };
     assert_eq!(bits(&got), bits(&expect));
     // A scalar beside the arrays repeats along the elements.
-    let o = undulate(&[
+    let o = undulate_ok(&[
         "export",
         file.to_str().unwrap(),
         "--topic",
@@ -124,15 +122,14 @@ fn strings_are_quoted() {
     let msg = serde_json::json!({"step": 1, "t": 0.5, "note": note, "n": [1.5, 2.5]});
     mcap.write(0, 0.5, msg.to_string().as_bytes()).unwrap();
     mcap.finish().unwrap();
-    let o = undulate(&["export", file.to_str().unwrap(), "--topic", "/notes"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = undulate_ok(&["export", file.to_str().unwrap(), "--topic", "/notes"]);
     let text = String::from_utf8(o.stdout.clone()).unwrap();
     assert_eq!(
         text,
         "step,t,note\n1,0.5,\"pressure, \"\"dp\"\" at the nose\"\n"
     );
     assert_eq!(rows(&o.stdout)[1][2], note);
-    let o = undulate(&["export", file.to_str().unwrap(), "--topic", "/notes:note,n"]);
+    let o = undulate_ok(&["export", file.to_str().unwrap(), "--topic", "/notes:note,n"]);
     assert_eq!(
         rows(&o.stdout)[1..],
         [
@@ -149,7 +146,7 @@ fn several_topics_in_one_call() {
     let file = recording(dir.path());
     let f = file.to_str().unwrap();
     let out = dir.path().join("tables");
-    let o = undulate(&[
+    undulate_ok(&[
         "export",
         f,
         "--topic",
@@ -161,7 +158,6 @@ fn several_topics_in_one_call() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

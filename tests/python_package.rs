@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{python_has, required, undulate};
+use common::{python_has, required, undulate_ok};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
@@ -49,16 +49,11 @@ fn python_package_reads_every_topic_of_every_builtin_case() {
         let steps = format!("time.steps={}", short_run(&case));
         let file = dir.path().join(format!("{name}.mcap"));
         let f = file.to_str().unwrap();
-        let o = undulate(&["run", name, "--set", &steps, "--out", f]);
-        assert!(
-            o.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        undulate_ok(&["run", name, "--set", &steps, "--out", f]);
         reference(&file, &dir.path().join(format!("{name}.json")));
         for (selection, suffix) in [("/loads", "loads"), ("/loads:sc,dp", "dp")] {
             let csv = dir.path().join(format!("{name}.{suffix}.csv"));
-            let o = undulate(&[
+            undulate_ok(&[
                 "export",
                 f,
                 "--topic",
@@ -66,11 +61,6 @@ fn python_package_reads_every_topic_of_every_builtin_case() {
                 "--out",
                 csv.to_str().unwrap(),
             ]);
-            assert!(
-                o.status.success(),
-                "{name}: {}",
-                String::from_utf8_lossy(&o.stderr)
-            );
         }
         for topic in Recording::open(&file).unwrap().health().counts.keys() {
             *expect_topics.entry(topic.clone()).or_default() += 1;

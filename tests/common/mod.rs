@@ -37,3 +37,14 @@ pub fn undulate(args: &[&str]) -> Output {
         .output()
         .expect("the binary runs")
 }
+
+/// Runs the undulate binary with `args`, failing the test with its stderr unless it succeeds.
+pub fn undulate_ok(args: &[&str]) -> Output {
+    let o = undulate(args);
+    assert!(
+        o.status.success(),
+        "undulate {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
