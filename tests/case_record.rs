@@ -103,12 +103,18 @@ fn recorded_toml_reproduces_the_run() {
     assert_eq!(meta["steps"], "12");
     assert_eq!(meta["dt"], (1.0f64 / 40.0).to_string());
     assert_eq!(meta["version"], env!("CARGO_PKG_VERSION"));
-    let head = Command::new("git").args(["rev-parse", "HEAD"]).output();
-    match head {
-        Ok(h) if h.status.success() => {
-            assert_eq!(meta["commit"], String::from_utf8_lossy(&h.stdout).trim())
+    // The commit this build was made from (build.rs sets it for the tests too): a commit of
+    // this repository's history (HEAD or an ancestor: a commit may land after the build).
+    let commit = &meta["commit"];
+    assert_eq!(commit, env!("UNDULATE_COMMIT"));
+    let git = |args: &[&str]| Command::new("git").args(args).output().ok();
+    match git(&["rev-parse", "HEAD"]) {
+        Some(head) if head.status.success() => {
+            assert!(commit.len() == 40 && commit.chars().all(|c| c.is_ascii_hexdigit()));
+            let ancestor = git(&["merge-base", "--is-ancestor", commit, "HEAD"]).unwrap();
+            assert!(ancestor.status.success(), "{commit} is not in HEAD's history");
         }
-        _ => assert_eq!(meta["commit"], "unknown"),
+        _ => assert_eq!(commit, "unknown"),
     }
     let table: toml::Table = toml::from_str(&meta["toml"]).unwrap();
     let time = table["time"].as_table().unwrap();
