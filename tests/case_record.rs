@@ -62,12 +62,13 @@ fn resolved_builtin_cases_rerun_to_the_same_messages() {
 }
 
 /// The raw message bytes of a recording by topic, and its `case` metadata record.
-fn contents(
-    path: &Path,
-) -> (
+type Contents = (
     Vec<(String, Vec<u8>)>,
     std::collections::BTreeMap<String, String>,
-) {
+);
+
+/// The [`Contents`] of the recording at `path`.
+fn contents(path: &Path) -> Contents {
     let rec = Recording::open(path).unwrap();
     let (mut messages, mut meta) = (Vec::new(), Default::default());
     rec.for_each(|item| {
@@ -112,7 +113,10 @@ fn recorded_toml_reproduces_the_run() {
         Some(head) if head.status.success() => {
             assert!(commit.len() == 40 && commit.chars().all(|c| c.is_ascii_hexdigit()));
             let ancestor = git(&["merge-base", "--is-ancestor", commit, "HEAD"]).unwrap();
-            assert!(ancestor.status.success(), "{commit} is not in HEAD's history");
+            assert!(
+                ancestor.status.success(),
+                "{commit} is not in HEAD's history"
+            );
         }
         _ => assert_eq!(commit, "unknown"),
     }
