@@ -14,6 +14,7 @@ use undulate::field::{FrameKind, GridSpec, Sampling, Snapshot, StepSelector};
 use undulate::piv::cli::{InputError, PivCommand};
 use undulate::record::mcap_sink::{McapSink, WriteFailed};
 use undulate::record::reader::{ReadError, Recording, export_csv};
+use undulate::record::topics::Encoding;
 use undulate::record::{Sink, topics};
 use undulate::sim::{Checkpoint, Checkpoints, RunOutcome, Simulation};
 
@@ -58,6 +59,13 @@ enum Command {
         /// Keep the whole state every N steps in <out>.checkpoint (for `undulate resume`).
         #[arg(long, value_name = "N")]
         checkpoint_every: Option<u64>,
+        /// Serve the run live to Foxglove (its WebSocket protocol) at ADDR, host:port; port 0
+        /// picks a free one [default: 127.0.0.1:8765].
+        #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+        foxglove: Option<std::net::SocketAddr>,
+        /// Encoding of the data topics' messages in the MCAP recording.
+        #[arg(long, value_enum, default_value_t)]
+        encoding: Encoding,
         #[command(flatten)]
         rerun: RerunArgs,
     },
@@ -73,6 +81,13 @@ enum Command {
         /// Keep checkpoints every N steps (in <out>.checkpoint).
         #[arg(long, value_name = "N")]
         checkpoint_every: Option<u64>,
+        /// Serve the run live to Foxglove (its WebSocket protocol) at ADDR, host:port; port 0
+        /// picks a free one [default: 127.0.0.1:8765].
+        #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+        foxglove: Option<std::net::SocketAddr>,
+        /// Encoding of the data topics' messages in the MCAP recording.
+        #[arg(long, value_enum, default_value_t)]
+        encoding: Encoding,
         #[command(flatten)]
         rerun: RerunArgs,
     },
@@ -103,7 +118,7 @@ enum Command {
         #[arg(long, default_value_t = true)]
         csv: bool,
     },
-    /// Regenerate the JSON Schemas of the message types.
+    /// Regenerate the JSON Schemas and .proto files of the message types.
     Schemas {
         #[arg(long, default_value = "schemas")]
         out: PathBuf,
@@ -343,6 +358,8 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             set,
             no_mcap,
             checkpoint_every,
+            foxglove,
+            encoding,
             rerun,
         } => {
             let case = Case::load(&case_arg, &set).map_err(UsageError::from)?;
@@ -356,6 +373,8 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                 out,
                 no_mcap,
                 checkpoint_every,
+                foxglove,
+                encoding,
                 inputs: Path::new(&case_arg)
                     .is_file()
                     .then(|| PathBuf::from(&case_arg))
@@ -369,6 +388,8 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             out,
             no_mcap,
             checkpoint_every,
+            foxglove,
+            encoding,
             rerun,
         } => {
             let text = std::fs::read(&checkpoint).map_err(|e| {
@@ -387,6 +408,8 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                 out,
                 no_mcap,
                 checkpoint_every,
+                foxglove,
+                encoding,
                 inputs: vec![checkpoint],
             };
             run(sim, &opts, &rerun)
@@ -659,6 +682,9 @@ struct Output {
     out: PathBuf,
     no_mcap: bool,
     checkpoint_every: Option<u64>,
+    /// Where to serve the run live to Foxglove.
+    foxglove: Option<std::net::SocketAddr>,
+    encoding: Encoding,
     /// Files the run reads (the case file, the checkpoint): never written over.
     inputs: Vec<PathBuf>,
 }
@@ -708,8 +734,9 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
     }
     // The viewer sinks first: one that cannot start leaves nothing half-written.
     let mut sinks: Vec<Box<dyn Sink>> = rerun.sinks(&case.name)?;
+    sinks.extend(undulate::record::foxglove_live::sink(opts.foxglove, &case)?);
     if !no_mcap {
-        sinks.insert(0, Box::new(McapSink::create(out, &case.to_toml())?));
+        sinks.insert(0, Box::new(McapSink::create(out, &case, opts.encoding)?));
     }
 
     let stop = Arc::new(AtomicBool::new(false));
@@ -1205,11 +1232,22 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
         timed_run(&case, vec![Box::new(timed)])?;
         Ok(1e3 * *spent.lock().expect("not poisoned") / steps)
     };
-    let mcap = McapSink::create(&dir.join("bench.mcap"), &case.to_toml())?;
-    say!(
-        "MCAP sink: {:.3} ms/step in the writing thread (the solver runs a step ahead on its own)",
-        sink_ms(Box::new(mcap))?
-    );
+    let bare_s: f64 = all.iter().sum();
+    for (encoding, file) in [
+        (Encoding::Json, "bench.mcap"),
+        (Encoding::Protobuf, "bench-protobuf.mcap"),
+    ] {
+        let path = dir.join(file);
+        let start = Instant::now();
+        let mcap = McapSink::create(&path, &case, encoding)?;
+        let ms = sink_ms(Box::new(mcap))?;
+        let wall = start.elapsed().as_secs_f64();
+        say!(
+            "MCAP sink, {encoding:?}: {ms:.3} ms/step in the writing thread (the solver runs a step ahead on its own), {:.0} bytes/step; the run {wall:.3} s against {bare_s:.3} s without sinks ({:+.1}%)",
+            std::fs::metadata(&path)?.len() as f64 / steps,
+            100.0 * (wall / bare_s - 1.0)
+        );
+    }
     if case.flow.model == undulate::case::FlowKind::Panels {
         bench_piv(&dir.join("bench.mcap"), &dir)?;
         bench_wake_summation();

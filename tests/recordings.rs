@@ -41,7 +41,8 @@ fn records(bytes: &[u8]) -> Vec<(u8, usize, u64)> {
     out
 }
 
-/// The offset and length of the first chunk holding messages (the second chunk).
+/// The offset and length of the second chunk (messages only: the first holds the schemas and
+/// channels too).
 fn message_chunk(bytes: &[u8]) -> (usize, u64) {
     let chunks: Vec<_> = records(bytes).into_iter().filter(|r| r.0 == 0x06).collect();
     (chunks[1].1, chunks[1].2)

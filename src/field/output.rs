@@ -124,11 +124,7 @@ impl Field {
     /// Writes the field as the only message of a new MCAP file (topic /field).
     pub fn write_mcap(&self, path: &Path, recording: &str) -> anyhow::Result<()> {
         let schema = crate::record::topics::schema_text::<Field>();
-        let channels = [Channel {
-            topic: "/field",
-            schema_name: "undulate.Field",
-            schema: &schema,
-        }];
+        let channels = [Channel::json("/field", "undulate.Field", &schema)];
         let meta = [
             ("recording".to_string(), recording.to_string()),
             ("program".to_string(), "undulate field".to_string()),

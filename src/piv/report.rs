@@ -506,21 +506,9 @@ fn write_mcap(c: &Comparison, recording: &Path, path: &Path) -> anyhow::Result<(
         schema_text::<PivCompare>(),
     );
     let channels = [
-        Channel {
-            topic: "/field",
-            schema_name: "undulate.Field",
-            schema: &field_schema,
-        },
-        Channel {
-            topic: "/piv",
-            schema_name: "undulate.Piv",
-            schema: &piv_schema,
-        },
-        Channel {
-            topic: "/piv_compare",
-            schema_name: "undulate.PivCompare",
-            schema: &cmp_schema,
-        },
+        Channel::json("/field", "undulate.Field", &field_schema),
+        Channel::json("/piv", "undulate.Piv", &piv_schema),
+        Channel::json("/piv_compare", "undulate.PivCompare", &cmp_schema),
     ];
     let meta = [
         ("recording".to_string(), recording.display().to_string()),

@@ -1,7 +1,10 @@
-//! The MCAP sink: JSON messages with JSON Schemas, zstd chunks, indexes and statistics on.
+//! The MCAP sink: JSON messages with JSON Schemas (and the Foxglove scene in protobuf), zstd
+//! chunks, indexes and statistics on.
 
-use super::topics;
+use super::scene::{self, Scene};
+use super::topics::Encoding;
 use super::{Due, Sink, StepRecord};
+use crate::case::Case;
 use anyhow::Context;
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -42,11 +45,28 @@ fn io_cause(e: mcap::McapError) -> anyhow::Error {
     }
 }
 
-/// One channel of an [`McapFile`]: topic, schema name and schema text.
+/// One channel of an [`McapFile`]: topic, schema (name, encoding, data) and message encoding.
 pub struct Channel<'a> {
     pub topic: &'a str,
     pub schema_name: &'a str,
-    pub schema: &'a str,
+    /// "jsonschema" or "protobuf" (a serialised FileDescriptorSet).
+    pub schema_encoding: &'a str,
+    pub schema: &'a [u8],
+    /// "json" or "protobuf".
+    pub message_encoding: &'a str,
+}
+
+impl<'a> Channel<'a> {
+    /// A channel of JSON messages with the JSON Schema `schema`.
+    pub fn json(topic: &'a str, schema_name: &'a str, schema: &'a str) -> Self {
+        Channel {
+            topic,
+            schema_name,
+            schema_encoding: "jsonschema",
+            schema: schema.as_bytes(),
+            message_encoding: "json",
+        }
+    }
 }
 
 /// The temporary file a recording is written to: `.<name>.<pid>.partial` beside it.
@@ -114,20 +134,25 @@ impl McapFile {
             .create(BufWriter::new(file))
             .map_err(|e| out.fail(e))?;
         out.writer = Some(writer);
-        for c in channels {
-            let w = out.writer.as_mut().context("MCAP writer failed")?;
-            let id = w
-                .add_schema(c.schema_name, "jsonschema", c.schema.as_bytes())
-                .and_then(|schema| w.add_channel(schema, c.topic, "json", &BTreeMap::new()));
-            let id = id.map_err(|e| out.fail(e))?;
-            out.channels.push(id);
-        }
+        // The metadata record first: it closes the open chunk, so written after the schemas
+        // and channels it left them alone in a chunk without messages, whose start time 0
+        // made Foxglove's timeline start at 0 instead of at the first step.
         let w = out.writer.as_mut().context("MCAP writer failed")?;
         w.write_metadata(&mcap::records::Metadata {
             name: metadata.0.into(),
             metadata: metadata.1,
         })
         .map_err(|e| out.fail(e))?;
+        for c in channels {
+            let w = out.writer.as_mut().context("MCAP writer failed")?;
+            let id = w
+                .add_schema(c.schema_name, c.schema_encoding, c.schema)
+                .and_then(|schema| {
+                    w.add_channel(schema, c.topic, c.message_encoding, &BTreeMap::new())
+                });
+            let id = id.map_err(|e| out.fail(e))?;
+            out.channels.push(id);
+        }
         Ok(out)
     }
 
@@ -250,49 +275,48 @@ impl Drop for McapFile {
     }
 }
 
-/// Writes every step record to an MCAP file, with the `case` metadata record.
-pub struct McapSink(McapFile);
+/// Writes every step record to an MCAP file, with the `case` metadata record: the data
+/// topics, then the Foxglove scene drawn from them ([`Scene`]) on channels of their own.
+pub struct McapSink {
+    file: McapFile,
+    scene: Scene,
+    encoding: Encoding,
+}
 
 impl McapSink {
-    /// Creates the file and writes the schemas, channels and the `case` metadata record.
-    pub fn create(path: &Path, case_toml: &str) -> anyhow::Result<Self> {
-        let all = topics::all();
-        let channels: Vec<Channel> = all
-            .iter()
-            .map(|(t, text)| Channel {
-                topic: t.topic,
-                schema_name: t.schema_name,
-                schema: text,
-            })
-            .collect();
+    /// Creates the file and writes the `case` metadata record, the schemas and the channels
+    /// (the data topics in `encoding`).
+    pub fn create(path: &Path, case: &Case, encoding: Encoding) -> anyhow::Result<Self> {
+        let data = scene::data_schemas(encoding);
+        let scene = Scene::new(case.speed());
+        let channels = scene.channels(&data, encoding);
         let metadata = BTreeMap::from([
-            ("toml".to_string(), case_toml.to_string()),
+            ("toml".to_string(), case.to_toml()),
             ("program".to_string(), "undulate".to_string()),
             ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
         ]);
-        Ok(McapSink(McapFile::create(
-            path,
-            &channels,
-            ("case", metadata),
-        )?))
+        let file = McapFile::create(path, &channels, ("case", metadata))?;
+        Ok(McapSink {
+            file,
+            scene,
+            encoding,
+        })
     }
 
     pub fn path(&self) -> &Path {
-        self.0.path()
+        self.file.path()
     }
 }
 
 impl Sink for McapSink {
     fn record(&mut self, step: &StepRecord, due: &Due) -> anyhow::Result<()> {
-        for topic in topics::TOPICS.iter().filter(|t| due.get(t.id)) {
-            if let Some(data) = step.json(topic.id) {
-                self.0.write(topic.id as usize, step.t(), &data?)?;
-            }
+        for (channel, data) in self.scene.messages(step, due, self.encoding, |_| true)? {
+            self.file.write(channel, step.t(), &data)?;
         }
         Ok(())
     }
 
     fn finish(&mut self) -> anyhow::Result<()> {
-        self.0.finish()
+        self.file.finish()
     }
 }

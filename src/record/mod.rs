@@ -3,13 +3,16 @@
 
 pub mod canonical;
 pub mod detached;
+pub mod foxglove_live;
 pub mod mcap_sink;
 pub mod messages;
+pub mod protobuf;
 pub mod reader;
 pub mod recover;
 pub mod replay;
 #[cfg(feature = "rerun")]
 pub mod rerun_sink;
+pub mod scene;
 pub mod topics;
 
 pub use messages::{Beam, Body, Drag, Loads, Recoil, StepRecord, Wake};

@@ -54,6 +54,8 @@ pub enum Item<'a> {
     /// number and publish time as written.
     Message {
         topic: &'a str,
+        /// Whether the payload is JSON (a data topic), not a Foxglove scene message.
+        json: bool,
         log_time: u64,
         data: &'a [u8],
         channel: u16,
@@ -99,7 +101,7 @@ pub struct Scan {
     pub damage: Vec<Damage>,
     /// Whether the file ends with its footer and closing magic (its writer finished).
     pub finished: bool,
-    /// Channels whose messages are not JSON: topic and encoding.
+    /// Channels whose messages are neither JSON nor the Foxglove scene: topic and encoding.
     pub foreign: Vec<(String, String)>,
     /// Where the last record read whole before any damage ends.
     pub clean_end: u64,
@@ -267,7 +269,7 @@ impl Recording {
         Ok(())
     }
 
-    /// Calls `f` with the topic, log time and JSON body of every message.
+    /// Calls `f` with the topic, log time and JSON body of every message of the data topics.
     pub fn for_each_message(
         &self,
         mut f: impl FnMut(&str, u64, serde_json::Value) -> anyhow::Result<()>,
@@ -275,6 +277,7 @@ impl Recording {
         self.for_each(|item| match item {
             Item::Message {
                 topic,
+                json: true,
                 log_time,
                 data,
                 ..
@@ -458,6 +461,15 @@ struct Tail {
     damage: Option<Damage>,
 }
 
+/// Whether a channel is the Foxglove scene this program writes beside the data topics
+/// (protobuf messages of a `foxglove.*` well-known schema): read past, not foreign.
+fn is_scene(c: &ChannelDecl) -> bool {
+    c.message_encoding == "protobuf"
+        && c.schema
+            .as_ref()
+            .is_some_and(|s| s.encoding == "protobuf" && s.name.starts_with("foxglove."))
+}
+
 /// Reads the footer and, when its CRC holds, the schemas and channels of the summary.
 fn read_tail(path: &Path, len: u64) -> std::io::Result<Tail> {
     let mut tail = Tail::default();
@@ -621,7 +633,7 @@ impl Walk<'_> {
                     *self.orphans.entry(channel).or_default() += 1;
                     return Ok(true);
                 };
-                if decl.message_encoding != "json" {
+                if decl.message_encoding != "json" && !is_scene(decl) {
                     let entry = (decl.topic.clone(), decl.message_encoding.clone());
                     if !self.scan.foreign.contains(&entry) {
                         self.scan.foreign.push(entry);
@@ -633,6 +645,7 @@ impl Walk<'_> {
                 }
                 (self.f)(Item::Message {
                     topic: &decl.topic,
+                    json: decl.message_encoding == "json",
                     log_time,
                     data: f.0,
                     channel,

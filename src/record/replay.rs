@@ -10,7 +10,13 @@ pub fn replay(rec: &Recording, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<u6
     let mut current: Option<(u64, StepRecord, Due)> = None;
     let mut steps = 0;
     let result = rec.for_each(|item| {
-        let Item::Message { topic, data, .. } = item else {
+        let Item::Message {
+            topic,
+            data,
+            json: true,
+            ..
+        } = item
+        else {
             return Ok(());
         };
         let step: u64 = serde_json::from_slice::<StepOnly>(data)

@@ -4,6 +4,7 @@
 //! schedules all go through it.
 
 use super::messages::{Beam, Body, Drag, FloatFields, Floats, Loads, Recoil, StepRecord, Wake};
+use super::protobuf;
 use schemars::{JsonSchema, schema_for};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -102,6 +103,27 @@ impl TopicId {
         TOPICS.iter().find(|t| t.topic == name).map(|t| t.id)
     }
 
+    /// The protobuf description of its messages.
+    pub fn proto(self) -> protobuf::Descriptor {
+        match self {
+            TopicId::Body => protobuf::descriptor::<Body>(),
+            TopicId::Wake => protobuf::descriptor::<Wake>(),
+            TopicId::Loads => protobuf::descriptor::<Loads>(),
+            TopicId::Recoil => protobuf::descriptor::<Recoil>(),
+            TopicId::Drag => protobuf::descriptor::<Drag>(),
+            TopicId::Beam => protobuf::descriptor::<Beam>(),
+        }
+    }
+
+    /// The schema of its messages in `encoding`: the JSON Schema text or the protobuf
+    /// FileDescriptorSet.
+    pub fn schema_data(self, encoding: Encoding) -> Vec<u8> {
+        match encoding {
+            Encoding::Json => self.schema().into_bytes(),
+            Encoding::Protobuf => self.proto().file_descriptor_set(),
+        }
+    }
+
     /// The JSON Schema of its messages.
     pub fn schema(self) -> String {
         match self {
@@ -120,8 +142,42 @@ pub fn schema_text<T: JsonSchema>() -> String {
     serde_json::to_string_pretty(&schema_for!(T)).expect("schemas serialise") + "\n"
 }
 
+/// How the data topics' messages are written: JSON with JSON Schemas, or protobuf with
+/// FileDescriptorSets (`--encoding`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Encoding {
+    #[default]
+    Json,
+    Protobuf,
+}
+
+impl Encoding {
+    /// The MCAP schema encoding.
+    pub fn schema_encoding(self) -> &'static str {
+        match self {
+            Encoding::Json => "jsonschema",
+            Encoding::Protobuf => "protobuf",
+        }
+    }
+
+    /// The MCAP message encoding.
+    pub fn message_encoding(self) -> &'static str {
+        match self {
+            Encoding::Json => "json",
+            Encoding::Protobuf => "protobuf",
+        }
+    }
+}
+
 fn to_json<T: Serialize>(m: &T) -> serde_json::Result<Vec<u8>> {
     serde_json::to_vec(m)
+}
+
+fn encode<T: Serialize>(m: &T, encoding: Encoding) -> anyhow::Result<Vec<u8>> {
+    Ok(match encoding {
+        Encoding::Json => to_json(m)?,
+        Encoding::Protobuf => protobuf::encode(m)?,
+    })
 }
 
 fn from_json<T: for<'a> Deserialize<'a>>(data: &[u8]) -> serde_json::Result<T> {
@@ -129,16 +185,21 @@ fn from_json<T: for<'a> Deserialize<'a>>(data: &[u8]) -> serde_json::Result<T> {
 }
 
 impl StepRecord {
-    /// The step's message on `topic` as JSON, if the step has one.
-    pub fn json(&self, topic: TopicId) -> Option<serde_json::Result<Vec<u8>>> {
+    /// The step's message on `topic` in `encoding`, if the step has one.
+    pub fn encoded(&self, topic: TopicId, e: Encoding) -> Option<anyhow::Result<Vec<u8>>> {
         match topic {
-            TopicId::Body => Some(to_json(&self.body)),
-            TopicId::Wake => Some(to_json(&self.wake)),
-            TopicId::Loads => Some(to_json(&self.loads)),
-            TopicId::Recoil => Some(to_json(&self.recoil)),
-            TopicId::Drag => self.drag.as_ref().map(to_json),
-            TopicId::Beam => self.beam.as_ref().map(to_json),
+            TopicId::Body => Some(encode(&self.body, e)),
+            TopicId::Wake => Some(encode(&self.wake, e)),
+            TopicId::Loads => Some(encode(&self.loads, e)),
+            TopicId::Recoil => Some(encode(&self.recoil, e)),
+            TopicId::Drag => self.drag.as_ref().map(|m| encode(m, e)),
+            TopicId::Beam => self.beam.as_ref().map(|m| encode(m, e)),
         }
+    }
+
+    /// The step's message on `topic` as JSON, if the step has one.
+    pub fn json(&self, topic: TopicId) -> Option<anyhow::Result<Vec<u8>>> {
+        self.encoded(topic, Encoding::Json)
     }
 
     /// The floating-point fields of the step's message on `topic`, if the step has one.
@@ -240,12 +301,21 @@ pub fn analysis() -> Vec<(&'static str, String)> {
     out
 }
 
-/// Every schema file: the recording's topics, then the analysis outputs.
-pub fn files() -> Vec<(&'static str, String)> {
+/// Every schema file: the recording's topics (JSON Schema, then `.proto`), then the analysis
+/// outputs.
+pub fn files() -> Vec<(String, String)> {
+    let proto = TOPICS
+        .iter()
+        .map(|t| (t.file.replace(".json", ".proto"), t.id.proto().proto_text()));
     all()
         .into_iter()
-        .map(|(t, text)| (t.file, text))
-        .chain(analysis())
+        .map(|(t, text)| (t.file.to_string(), text))
+        .chain(proto)
+        .chain(
+            analysis()
+                .into_iter()
+                .map(|(f, text)| (f.to_string(), text)),
+        )
         .collect()
 }
 

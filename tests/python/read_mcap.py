@@ -1,7 +1,8 @@
 """Reads an undulate MCAP recording with Python's `mcap` package and prints a JSON report:
 message counts per topic, the field names of each topic's messages, encodings, chunk
 compression, the /loads cl values and the number of null values per topic (the recording
-contract forbids them)."""
+contract forbids them). Only the data topics (JSON) are read: the Foxglove scene beside them
+is tests/python/read_foxglove.py's."""
 import json
 import sys
 from collections import Counter
@@ -27,6 +28,8 @@ with open(sys.argv[1], "rb") as f:
     counts, cl, fields, nulls = Counter(), [], {}, Counter()
     schema_enc, msg_enc = set(), set()
     for schema, channel, message in reader.iter_messages():
+        if channel.message_encoding != "json":
+            continue
         counts[channel.topic] += 1
         schema_enc.add(schema.encoding)
         msg_enc.add(channel.message_encoding)

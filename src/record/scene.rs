@@ -1,0 +1,243 @@
+//! The Foxglove scene: the body, the wake and the body frame in Foxglove's well-known schemas
+//! (protobuf, from the `foxglove` crate), beside the data topics, so that Foxglove's 3D panel
+//! shows the swimmer. The lab frame is `lab` (X, Y, Z as DESIGN.md: swimming in -X, lateral
+//! Z, span Y); a 2D body is drawn in the X-Z plane (Y = 0).
+
+use super::mcap_sink::{Channel, log_time};
+use super::topics::{Encoding, TOPICS, Topic};
+use super::{Due, StepRecord, TopicId};
+use foxglove::Encode;
+use foxglove::messages::{
+    Color, FrameTransform, LinePrimitive, PackedElementField, PointCloud, Pose, Quaternion,
+    SceneEntity, SceneUpdate, Timestamp, Vector3, line_primitive, packed_element_field,
+};
+
+/// The lab frame: at rest with the fluid at infinity.
+pub const LAB: &str = "lab";
+/// The body frame: origin (-U t + R_X, 0, R), turned by the recoil rotation Theta (eq 3.13).
+pub const BODY: &str = "body";
+
+/// A scene topic: its name, the data topic whose output schedule it follows, its schema and
+/// how its message is drawn from a step record.
+pub struct SceneTopic {
+    pub topic: &'static str,
+    pub follows: TopicId,
+    pub schema: foxglove::Schema,
+    draw: fn(&Scene, &StepRecord) -> Vec<u8>,
+}
+
+impl SceneTopic {
+    /// Its MCAP channel (protobuf messages, a FileDescriptorSet schema).
+    pub fn channel(&self) -> Channel<'_> {
+        Channel {
+            topic: self.topic,
+            schema_name: &self.schema.name,
+            schema_encoding: &self.schema.encoding,
+            schema: &self.schema.data,
+            message_encoding: "protobuf",
+        }
+    }
+}
+
+fn scene_topic<T: Encode>(
+    topic: &'static str,
+    follows: TopicId,
+    draw: fn(&Scene, &StepRecord) -> Vec<u8>,
+) -> SceneTopic {
+    SceneTopic {
+        topic,
+        follows,
+        schema: T::get_schema().expect("Foxglove's well-known types have schemas"),
+        draw,
+    }
+}
+
+/// The scene topics, in channel order (after the data topics).
+pub fn topics() -> [SceneTopic; 3] {
+    [
+        scene_topic::<SceneUpdate>("/scene/body", TopicId::Body, |_, s| encoded(&body(s))),
+        scene_topic::<PointCloud>("/scene/wake", TopicId::Wake, |_, s| encoded(&wake(s))),
+        scene_topic::<FrameTransform>("/scene/body_frame", TopicId::Body, |scene, s| {
+            encoded(&scene.body_frame(s))
+        }),
+    ]
+}
+
+/// Every data topic with its schema in `encoding`.
+pub fn data_schemas(encoding: Encoding) -> Vec<(Topic, Vec<u8>)> {
+    TOPICS
+        .iter()
+        .map(|t| (*t, t.id.schema_data(encoding)))
+        .collect()
+}
+
+/// Builds the scene messages of a step record (and, beside them, the data topics' own).
+pub struct Scene {
+    /// Swimming speed U of the body frame in -X.
+    speed: f64,
+    topics: [SceneTopic; 3],
+}
+
+/// A message encoded as protobuf.
+fn encoded<T: Encode>(m: &T) -> Vec<u8> {
+    let mut buf = Vec::new();
+    m.encode(&mut buf).expect("a Vec grows as needed");
+    buf
+}
+
+/// The step's time as a Foxglove timestamp (the messages' log time).
+fn timestamp(t: f64) -> Timestamp {
+    let ns = log_time(t);
+    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+}
+
+impl Scene {
+    /// The scene of a body frame swimming at `speed` in -X.
+    pub fn new(speed: f64) -> Self {
+        Scene {
+            speed,
+            topics: topics(),
+        }
+    }
+
+    /// The channels of a recording of `undulate run`: the data topics in `encoding` with
+    /// their schemas (`data`, as [`data_schemas`] gives them), then the scene.
+    pub fn channels<'a>(&'a self, data: &'a [(Topic, Vec<u8>)], e: Encoding) -> Vec<Channel<'a>> {
+        data.iter()
+            .map(|(t, schema)| Channel {
+                topic: t.topic,
+                schema_name: t.schema_name,
+                schema_encoding: e.schema_encoding(),
+                schema,
+                message_encoding: e.message_encoding(),
+            })
+            .chain(self.topics.iter().map(SceneTopic::channel))
+            .collect()
+    }
+
+    /// The step's messages due on those channels and `wanted`: channel index and payload
+    /// (the data topics in `e`).
+    pub fn messages(
+        &self,
+        step: &StepRecord,
+        due: &Due,
+        e: Encoding,
+        wanted: impl Fn(usize) -> bool,
+    ) -> anyhow::Result<Vec<(usize, Vec<u8>)>> {
+        let mut out = Vec::new();
+        for t in TOPICS
+            .iter()
+            .filter(|t| due.get(t.id) && wanted(t.id as usize))
+        {
+            if let Some(data) = step.encoded(t.id, e) {
+                out.push((t.id as usize, data?));
+            }
+        }
+        for (i, t) in self.topics.iter().enumerate() {
+            if due.get(t.follows) && wanted(TOPICS.len() + i) {
+                out.push((TOPICS.len() + i, (t.draw)(self, step)));
+            }
+        }
+        Ok(out)
+    }
+
+    /// The body frame in the lab frame: translation (-U t + R_X, 0, R) and the rotation Theta,
+    /// which turns (X, Z) to (X cos - Z sin, X sin + Z cos): about +Y by -Theta.
+    fn body_frame(&self, step: &StepRecord) -> FrameTransform {
+        let (t, r) = (step.t(), &step.recoil);
+        let half = 0.5 * r.theta;
+        FrameTransform {
+            timestamp: Some(timestamp(t)),
+            parent_frame_id: LAB.into(),
+            child_frame_id: BODY.into(),
+            translation: Some(Vector3 {
+                x: -self.speed * t + r.r_x,
+                y: 0.0,
+                z: r.r_z,
+            }),
+            rotation: Some(Quaternion {
+                x: 0.0,
+                y: -half.sin(),
+                z: 0.0,
+                w: half.cos(),
+            }),
+        }
+    }
+}
+
+/// The body as a scene entity in the lab frame: the midline as a line strip through its
+/// nodes (a 3D lattice adds its surface here as a triangle list).
+fn body(step: &StepRecord) -> SceneUpdate {
+    let b = &step.body;
+    let points =
+        b.x.iter()
+            .zip(&b.z)
+            .map(|(&x, &z)| foxglove::messages::Point3 { x, y: 0.0, z })
+            .collect();
+    let midline = LinePrimitive {
+        r#type: line_primitive::Type::LineStrip as i32,
+        pose: Some(identity()),
+        thickness: 3.0,
+        scale_invariant: true,
+        points,
+        color: Some(Color {
+            r: 0.1,
+            g: 0.5,
+            b: 0.9,
+            a: 1.0,
+        }),
+        ..Default::default()
+    };
+    SceneUpdate {
+        entities: vec![SceneEntity {
+            timestamp: Some(timestamp(step.t())),
+            frame_id: LAB.into(),
+            id: "body".into(),
+            lines: vec![midline],
+            ..Default::default()
+        }],
+        ..Default::default()
+    }
+}
+
+/// The pose of a frame's own origin.
+fn identity() -> Pose {
+    Pose {
+        position: Some(Vector3::default()),
+        orientation: Some(Quaternion {
+            w: 1.0,
+            ..Default::default()
+        }),
+    }
+}
+
+/// Fields of a wake point: X, Y (0 in 2D), Z and its circulation Gamma, f64 each.
+const WAKE_FIELDS: [&str; 4] = ["x", "y", "z", "gamma"];
+
+/// The free vortices as a point cloud in the lab frame, each point carrying its Gamma (colour
+/// the points by `gamma` in the 3D panel).
+fn wake(step: &StepRecord) -> PointCloud {
+    let w = &step.wake;
+    let mut data = Vec::with_capacity(w.x.len() * 8 * WAKE_FIELDS.len());
+    for ((x, z), g) in w.x.iter().zip(&w.z).zip(&w.gamma) {
+        for v in [*x, 0.0, *z, *g] {
+            data.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    PointCloud {
+        timestamp: Some(timestamp(step.t())),
+        frame_id: LAB.into(),
+        pose: Some(identity()),
+        point_stride: 8 * WAKE_FIELDS.len() as u32,
+        fields: WAKE_FIELDS
+            .iter()
+            .enumerate()
+            .map(|(i, name)| PackedElementField {
+                name: (*name).into(),
+                offset: 8 * i as u32,
+                r#type: packed_element_field::NumericType::Float64 as i32,
+            })
+            .collect(),
+        data: data.into(),
+    }
+}
