@@ -16,6 +16,8 @@ use std::time::Duration;
 
 /// The WebSocket server and its channels, in the order of [`Scene::channels`].
 pub struct FoxgloveLive {
+    /// The context the server and the channels live in: dropped, it closes the channels.
+    _context: Arc<Context>,
     server: Option<WebSocketServerHandle>,
     channels: Vec<Arc<RawChannel>>,
     scene: Scene,
@@ -53,6 +55,7 @@ impl FoxgloveLive {
             server.port()
         );
         Ok(FoxgloveLive {
+            _context: ctx,
             server: Some(server),
             channels,
             scene,
