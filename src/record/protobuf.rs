@@ -272,7 +272,7 @@ macro_rules! scalars_unsupported {
     };
 }
 
-impl<'a> ser::Serializer for &'a mut Wire {
+impl ser::Serializer for &mut Wire {
     scalars_unsupported!(Impossible<(), WireError>, Self);
     unsupported! {
         serialize_bool(bool) -> (); serialize_u64(u64) -> (); serialize_f64(f64) -> ();
@@ -306,7 +306,7 @@ impl ser::SerializeStruct for &mut Wire {
     }
 }
 
-impl<'a, 'b> ser::Serializer for &'a mut Field<'b> {
+impl ser::Serializer for &mut Field<'_> {
     scalars_unsupported!(Self, Impossible<(), WireError>);
     unsupported! {
         serialize_struct(&'static str, usize) -> Self::SerializeStruct;
