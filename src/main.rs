@@ -15,6 +15,7 @@ use undulate::piv::cli::{InputError, PivCommand};
 use undulate::record::export::{ExportError, Selection};
 use undulate::record::mcap_sink::{McapSink, WriteFailed};
 use undulate::record::reader::{ReadError, Recording};
+use undulate::record::topics::Encoding;
 use undulate::record::{Sink, topics};
 use undulate::sim::{Checkpoint, Checkpoints, RunOutcome, Simulation};
 use undulate::summary::{StepFigures, summarise};
@@ -62,6 +63,13 @@ enum Command {
         /// Keep the whole state every N steps in <out>.checkpoint (for `undulate resume`).
         #[arg(long, value_name = "N")]
         checkpoint_every: Option<u64>,
+        /// Serve the run live to Foxglove (its WebSocket protocol) at ADDR, host:port; port 0
+        /// picks a free one [default: 127.0.0.1:8765].
+        #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+        foxglove: Option<std::net::SocketAddr>,
+        /// Encoding of the data topics' messages in the MCAP recording.
+        #[arg(long, value_enum, default_value_t)]
+        encoding: Encoding,
         #[command(flatten)]
         rerun: RerunArgs,
     },
@@ -77,6 +85,13 @@ enum Command {
         /// Keep checkpoints every N steps (in <out>.checkpoint).
         #[arg(long, value_name = "N")]
         checkpoint_every: Option<u64>,
+        /// Serve the run live to Foxglove (its WebSocket protocol) at ADDR, host:port; port 0
+        /// picks a free one [default: 127.0.0.1:8765].
+        #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+        foxglove: Option<std::net::SocketAddr>,
+        /// Encoding of the data topics' messages in the MCAP recording.
+        #[arg(long, value_enum, default_value_t)]
+        encoding: Encoding,
         #[command(flatten)]
         rerun: RerunArgs,
     },
@@ -117,7 +132,7 @@ enum Command {
         #[arg(long, default_value_t = true)]
         csv: bool,
     },
-    /// Regenerate the JSON Schemas of the message types.
+    /// Regenerate the JSON Schemas and .proto files of the message types.
     Schemas {
         #[arg(long, default_value = "schemas")]
         out: PathBuf,
@@ -378,6 +393,8 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             set,
             no_mcap,
             checkpoint_every,
+            foxglove,
+            encoding,
             rerun,
         } => {
             let case = Case::load(&case_arg, &set).map_err(UsageError::from)?;
@@ -391,6 +408,8 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                 out,
                 no_mcap,
                 checkpoint_every,
+                foxglove,
+                encoding,
                 inputs: Path::new(&case_arg)
                     .is_file()
                     .then(|| PathBuf::from(&case_arg))
@@ -404,6 +423,8 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             out,
             no_mcap,
             checkpoint_every,
+            foxglove,
+            encoding,
             rerun,
         } => {
             let text = std::fs::read(&checkpoint).map_err(|e| {
@@ -422,6 +443,8 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                 out,
                 no_mcap,
                 checkpoint_every,
+                foxglove,
+                encoding,
                 inputs: vec![checkpoint],
             };
             run(sim, &opts, &rerun)
@@ -719,6 +742,9 @@ struct Output {
     out: PathBuf,
     no_mcap: bool,
     checkpoint_every: Option<u64>,
+    /// Where to serve the run live to Foxglove.
+    foxglove: Option<std::net::SocketAddr>,
+    encoding: Encoding,
     /// Files the run reads (the case file, the checkpoint): never written over.
     inputs: Vec<PathBuf>,
 }
@@ -768,8 +794,9 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
     }
     // The viewer sinks first: one that cannot start leaves nothing half-written.
     let mut sinks: Vec<Box<dyn Sink>> = rerun.sinks(&case.name)?;
+    sinks.extend(undulate::record::foxglove_live::sink(opts.foxglove, &case)?);
     if !no_mcap {
-        sinks.insert(0, Box::new(McapSink::create(out, &case)?));
+        sinks.insert(0, Box::new(McapSink::create(out, &case, opts.encoding)?));
     }
 
     let stop = Arc::new(AtomicBool::new(false));
@@ -1208,11 +1235,22 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
         timed_run(&case, vec![Box::new(timed)])?;
         Ok(1e3 * *spent.lock().expect("not poisoned") / steps)
     };
-    let mcap = McapSink::create(&dir.join("bench.mcap"), &case)?;
-    say!(
-        "MCAP sink: {:.3} ms/step in the writing thread (the solver runs a step ahead on its own)",
-        sink_ms(Box::new(mcap))?
-    );
+    let bare_s: f64 = all.iter().sum();
+    for (encoding, file) in [
+        (Encoding::Json, "bench.mcap"),
+        (Encoding::Protobuf, "bench-protobuf.mcap"),
+    ] {
+        let path = dir.join(file);
+        let start = Instant::now();
+        let mcap = McapSink::create(&path, &case, encoding)?;
+        let ms = sink_ms(Box::new(mcap))?;
+        let wall = start.elapsed().as_secs_f64();
+        say!(
+            "MCAP sink, {encoding:?}: {ms:.3} ms/step in the writing thread (the solver runs a step ahead on its own), {:.0} bytes/step; the run {wall:.3} s against {bare_s:.3} s without sinks ({:+.1}%)",
+            std::fs::metadata(&path)?.len() as f64 / steps,
+            100.0 * (wall / bare_s - 1.0)
+        );
+    }
     if case.flow.model == undulate::case::FlowKind::Panels {
         bench_piv(&dir.join("bench.mcap"), &dir)?;
         bench_wake_summation();
