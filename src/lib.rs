@@ -17,6 +17,7 @@ pub mod field;
 pub mod flow;
 pub mod kinematics;
 pub mod piv;
+pub mod plot;
 pub mod recoil;
 pub mod record;
 pub mod serde_points;

@@ -158,7 +158,34 @@ enum Command {
     #[command(subcommand)]
     Piv(PivCommand),
     /// Run the validation anchors and print reference, computed and error.
-    Validate,
+    Validate {
+        /// Print the anchor table as JSON instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Also draw every anchor against its reference into DIR (anchors.png, anchors.svg).
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
+        /// Figure files for --plots.
+        #[arg(long, value_enum, default_value = "both")]
+        format: undulate::plot::Format,
+        /// Only these anchor groups (comma-separated, e.g. Theodorsen,Wagner) [default: all].
+        #[arg(long, value_delimiter = ',')]
+        group: Vec<String>,
+    },
+    /// Draw the figures of a recording (.mcap): force coefficients, wake, dp(s, t), and M(s, t),
+    /// skin friction and recoil when the recording has them.
+    Plot {
+        input: PathBuf,
+        /// Directory for the figures (created if missing).
+        #[arg(long, default_value = "plots")]
+        out: PathBuf,
+        /// Step of the wake figure [default: the last step with /wake].
+        #[arg(long)]
+        step: Option<u64>,
+        /// Figure files.
+        #[arg(long, value_enum, default_value = "both")]
+        format: undulate::plot::Format,
+    },
     /// Time a case: per-step cost with and without recoil, and of the MCAP and Rerun sinks.
     Bench {
         case: String,
@@ -236,20 +263,29 @@ impl RerunArgs {
             .chain(self.rerun_connect.clone().map(Target::Connect))
     }
 
-    /// The Rerun sinks asked for. A viewer that cannot be reached is a warning: the run goes
-    /// on without it. A .rrd that cannot be created is an error.
-    fn sinks(&self, case_name: &str) -> anyhow::Result<Vec<Box<dyn Sink>>> {
+    /// The Rerun sinks asked for, with the views of `case` (every view without one). A viewer
+    /// that cannot be reached is a warning: the run goes on without it. A .rrd that cannot be
+    /// created is an error.
+    fn sinks(&self, case_name: &str, case: Option<&Case>) -> anyhow::Result<Vec<Box<dyn Sink>>> {
         self.supported()?;
         #[cfg(feature = "rerun")]
         {
-            use undulate::record::rerun_sink::{RerunSink, Target};
+            use undulate::record::rerun_sink::{RerunSink, Target, Views};
+            let views = case.map_or(
+                Views {
+                    recoil: true,
+                    drag: true,
+                    beam: true,
+                },
+                Views::of_case,
+            );
             let mut out: Vec<Box<dyn Sink>> = Vec::new();
             use std::time::Duration;
             use undulate::record::detached::{Detached, WhenFull};
             // A viewer may fall behind and lose steps, never hold the run; a file gets every
             // step. Both run on threads of their own.
             for target in self.live() {
-                match RerunSink::new(&target, case_name) {
+                match RerunSink::new(&target, case_name, views) {
                     Ok(s) => out.push(Box::new(Detached::new(
                         "the Rerun viewer",
                         Box::new(s),
@@ -260,7 +296,7 @@ impl RerunArgs {
                 }
             }
             if let Some(path) = &self.rrd {
-                let file = RerunSink::new(&Target::Save(path.clone()), case_name)?;
+                let file = RerunSink::new(&Target::Save(path.clone()), case_name, views)?;
                 out.push(Box::new(Detached::new(
                     &format!("the Rerun file {}", path.display()),
                     Box::new(file),
@@ -272,7 +308,7 @@ impl RerunArgs {
         }
         #[cfg(not(feature = "rerun"))]
         {
-            let _ = case_name;
+            let _ = (case_name, case);
             Ok(Vec::new())
         }
     }
@@ -412,7 +448,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                 rerun_connect: rerun.rerun_connect.clone(),
                 ..rerun
             }
-            .sinks(&name)
+            .sinks(&name, recorded_case(&rec).as_ref())
             .and_then(|mut sinks| undulate::record::replay::replay(&rec, &mut sinks));
             if let (Some(partial), Some(rrd)) = (&partial, &rerun.rrd) {
                 match &steps {
@@ -575,9 +611,41 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             print_out(&text)?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Validate => validate(),
+        Command::Validate {
+            json,
+            plots,
+            format,
+            group,
+        } => validate(json, plots.as_deref(), format, &group),
+        Command::Plot {
+            input,
+            out,
+            step,
+            format,
+        } => {
+            must_exist(&input)?;
+            if input.extension().is_none_or(|e| e != "mcap") {
+                return Err(UsageError(format!(
+                    "plot {}: give a recording (.mcap)",
+                    input.display()
+                ))
+                .into());
+            }
+            not_an_input("--out", &out, std::slice::from_ref(&input))?;
+            let opts = undulate::plot::recording::Options { out, step, format };
+            for written in undulate::plot::recording::plot(&input, &opts)? {
+                say!("wrote {written}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Bench { case, set } => bench(&case, &set),
     }
+}
+
+/// The case a recording was run with (its `case` metadata record), if it has a readable one.
+fn recorded_case(rec: &Recording) -> Option<Case> {
+    let meta = rec.metadata().ok()?;
+    Case::parse(meta.get("case")?.get("toml")?, &[]).ok()
 }
 
 /// Opens a recording for reading. A file that is not a readable recording (empty, not MCAP,
@@ -707,7 +775,7 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
         not_an_input("--rrd", rrd, &taken)?;
     }
     // The viewer sinks first: one that cannot start leaves nothing half-written.
-    let mut sinks: Vec<Box<dyn Sink>> = rerun.sinks(&case.name)?;
+    let mut sinks: Vec<Box<dyn Sink>> = rerun.sinks(&case.name, Some(&case))?;
     if !no_mcap {
         sinks.insert(0, Box::new(McapSink::create(out, &case.to_toml())?));
     }
@@ -962,8 +1030,43 @@ fn inspect(rec: &Recording) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn validate() -> anyhow::Result<ExitCode> {
-    let anchors = undulate::validate::all_anchors();
+/// `undulate validate`: the anchor table as text or JSON, and optionally its figure.
+fn validate(
+    json: bool,
+    plots: Option<&Path>,
+    format: undulate::plot::Format,
+    groups: &[String],
+) -> anyhow::Result<ExitCode> {
+    let anchors = if groups.is_empty() {
+        undulate::validate::all_anchors()
+    } else {
+        undulate::validate::anchors_of(groups).map_err(|bad| {
+            UsageError(format!(
+                "--group {bad}: not an anchor group (one of: {})",
+                undulate::validate::group_names().join(", ")
+            ))
+        })?
+    };
+    if let Some(dir) = plots {
+        for written in undulate::plot::anchors::plot(&anchors, dir, format)? {
+            eprintln!("wrote {written}");
+        }
+    }
+    let report = undulate::validate::Report::of(&anchors);
+    if json {
+        print_out(&format!("{}\n", serde_json::to_string_pretty(&report)?))?;
+    } else {
+        anchor_table(&anchors);
+    }
+    Ok(if report.passed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+/// The anchor table as text.
+fn anchor_table(anchors: &[undulate::validate::Anchor]) {
     say!(
         "{:<72} {:>12} {:>12} {:>10} {:>9}  ok",
         "anchor",
@@ -972,7 +1075,7 @@ fn validate() -> anyhow::Result<ExitCode> {
         "error",
         "tolerance"
     );
-    for a in &anchors {
+    for a in anchors {
         say!(
             "{:<72} {:>12.6} {:>12.6} {:>10.2e} {:>9.1e}  {}",
             a.name,
@@ -983,11 +1086,6 @@ fn validate() -> anyhow::Result<ExitCode> {
             if a.passed() { "yes" } else { "NO" }
         );
     }
-    Ok(if anchors.iter().all(|a| a.passed()) {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    })
 }
 
 /// What `run` keeps of each step for its summary.
@@ -1217,7 +1315,8 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
     #[cfg(feature = "rerun")]
     {
         use undulate::record::rerun_sink::{RerunSink, Target};
-        let rrd = RerunSink::new(&Target::Save(dir.join("bench.rrd")), &case.name)?;
+        let views = undulate::record::rerun_sink::Views::of_case(&case);
+        let rrd = RerunSink::new(&Target::Save(dir.join("bench.rrd")), &case.name, views)?;
         say!(
             "Rerun sink (.rrd): {:.3} ms/step in the writing thread (encoding goes on in the SDK's threads)",
             sink_ms(Box::new(rrd))?

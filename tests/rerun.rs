@@ -22,8 +22,15 @@ fn have_rerun_sdk() -> bool {
 }
 
 fn rrd_report(path: &Path) -> serde_json::Value {
+    rrd_report_with(path, &[])
+}
+
+/// The report, with the columns of `entities` at their last step under "last".
+fn rrd_report_with(path: &Path, entities: &[&str]) -> serde_json::Value {
     let o = Command::new("python3")
-        .args(["tests/python/read_rrd.py", path.to_str().unwrap()])
+        .arg("tests/python/read_rrd.py")
+        .arg(path)
+        .args(entities)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -87,6 +94,123 @@ fn rrd_holds_every_entity_once_per_step_and_the_mcap_cl() {
     assert_eq!(cl, mcap_values(&mcap, "/loads", "cl"));
 }
 
+/// The names of the views of the report's final blueprint, and the y range of the one named
+/// `series` (if set).
+fn views(report: &serde_json::Value) -> Vec<String> {
+    report["views"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v["name"].as_str().unwrap().to_string())
+        .collect()
+}
+
+fn y_range(report: &serde_json::Value, view: &str) -> Option<(f64, f64)> {
+    let v = report["views"]
+        .as_array()?
+        .iter()
+        .find(|v| v["name"].as_str().is_some_and(|n| n.starts_with(view)))?;
+    Some((v["range"][0].as_f64()?, v["range"][1].as_f64()?))
+}
+
+/// The plate's impulsive start: cl at step 1 is a spike (the added-mass impulse) far above
+/// the rest; the final blueprint's axis of the coefficients leaves it out and holds every
+/// other value. Each wake point carries its Gamma, equal to the MCAP's.
+#[test]
+fn rrd_axis_ignores_the_start_spike_and_wake_points_carry_gamma() {
+    if !have_rerun_sdk() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (rrd, mcap) = (dir.path().join("w.rrd"), dir.path().join("w.mcap"));
+    let mut args = SHORT.to_vec();
+    args.extend([
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--out",
+        mcap.to_str().unwrap(),
+    ]);
+    assert!(undulate(&args).status.success());
+    use undulate::record::rerun_sink::entity::*;
+    let report = rrd_report_with(&rrd, &[&format!("/{WAKE}")]);
+    let cl = mcap_values(&mcap, "/loads", "cl");
+    let ct = mcap_values(&mcap, "/loads", "ct");
+    let (lo, hi) = y_range(&report, "force coefficients").expect("a y range");
+    let rest = || cl[1..].iter().chain(&ct[1..]);
+    assert!(
+        cl[0] > 2.0 * rest().fold(0.0, |m, v| f64::max(m, v.abs())),
+        "{cl:?}"
+    );
+    assert!(hi < cl[0], "range {lo}..{hi}, spike {}", cl[0]);
+    assert!(rest().all(|v| (lo..=hi).contains(v)), "range {lo}..{hi}");
+    // The plate has no recoil, boundary layer or beam: no such views.
+    assert_eq!(
+        views(&report),
+        [
+            "flow: body and wake (Z up; hover a vortex for Gamma)",
+            "force coefficients cl, ct (-)",
+            "pressure jump dp(s) (rho U^2)",
+        ]
+    );
+    let mut gamma: Vec<f64> = Vec::new();
+    Recording::open(&mcap)
+        .unwrap()
+        .for_each_message(|t, _, json| {
+            if t == "/wake" {
+                gamma = serde_json::from_value(json["gamma"].clone()).unwrap();
+            }
+            Ok(())
+        })
+        .unwrap();
+    let last = &report["last"][format!("/{WAKE}")];
+    let logged: Vec<f64> = serde_json::from_value(last[GAMMA].clone())
+        .unwrap_or_else(|_| panic!("no {GAMMA} on the wake: {last}"));
+    assert!(!gamma.is_empty());
+    assert_eq!(logged, gamma);
+}
+
+/// saithe-2d has recoil but neither a boundary layer nor a beam: recoil plots (one unit
+/// each), no skin-friction, bending-moment, drag or power views.
+#[test]
+fn rrd_views_are_those_the_case_has() {
+    if !have_rerun_sdk() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("s.rrd");
+    let o = undulate(&[
+        "run",
+        "saithe-2d",
+        "--set",
+        "time.periods=0.2",
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--no-mcap",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = rrd_report(&rrd);
+    assert_eq!(
+        views(&report),
+        [
+            "flow: body and wake (Z up; hover a vortex for Gamma)",
+            "force coefficients cl, ct (-)",
+            "pressure jump dp(s) (rho U^2)",
+            "recoil R_X, R (l)",
+            "recoil Theta (rad)",
+        ]
+    );
+    // The distributions are bar charts over s, the time series time-series views.
+    for v in report["views"].as_array().unwrap() {
+        let (name, class) = (v["name"].as_str().unwrap(), v["class"].as_str().unwrap());
+        let want = match name {
+            n if n.starts_with("flow") => "2D",
+            n if n.starts_with("pressure") => "BarChart",
+            _ => "TimeSeries",
+        };
+        assert_eq!(class, want, "{name}");
+    }
+}
+
 /// A run with a boundary layer adds the skin-friction views from the step after the layer
 /// starts (t = T, step 100 of the eel), and the drag coefficient equals the MCAP's.
 #[test]
@@ -115,12 +239,22 @@ fn rrd_shows_the_skin_friction_once_the_layer_starts() {
                 .unwrap_or_else(|_| panic!("no entity /{path}"));
         assert_eq!(steps, (101..=110).collect::<Vec<_>>(), "/{path}");
     }
-    // Without a beam in the case there is no bending-moment view.
+    // Without a beam in the case there is no bending-moment entity nor view; the skin
+    // friction of each side has a bar chart, cd a plot of its own.
     assert!(
         report["entities"]
             .get(format!("/{BENDING_MOMENT}"))
             .is_none()
     );
+    let names = views(&report);
+    assert!(!names.iter().any(|n| n.contains("bending")), "{names:?}");
+    for view in [
+        "skin friction E sqrt(s/l), upper side (-)",
+        "skin friction E sqrt(s/l), lower side (-)",
+        "drag coefficient cd (-)",
+    ] {
+        assert!(names.iter().any(|n| n == view), "{view}: {names:?}");
+    }
     let cd = mcap_values(&mcap, "/drag", "cd");
     let rrd_cd: Vec<f64> = serde_json::from_value(report["cd"].clone()).unwrap();
     assert_eq!(rrd_cd, cd);
@@ -152,6 +286,13 @@ fn rrd_shows_the_bending_moment_of_a_beam_case() {
             serde_json::from_value(report["entities"][format!("/{path}")]["steps"].clone())
                 .unwrap_or_else(|_| panic!("no entity /{path}"));
         assert_eq!(steps, (1..=30).collect::<Vec<_>>(), "/{path}");
+    }
+    let names = views(&report);
+    for view in [
+        "bending moment M(s) (rho U^2 l^2)",
+        "mechanical power (rho U^3 l)",
+    ] {
+        assert!(names.iter().any(|n| n == view), "{view}: {names:?}");
     }
 }
 

@@ -1,17 +1,14 @@
 //! Comparison figure (`compare.svg`, `compare.png`): scalar cells, quiver, body, vortex markers.
 
-use std::path::Path;
-use std::sync::OnceLock;
-
-use anyhow::{Context, Result, bail, ensure};
+use anyhow::{Result, bail, ensure};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// DejaVu Sans (Bitstream Vera licence, `assets/DejaVuSans-LICENSE.txt`), needed for bitmap text.
-const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
-/// Font family name under which [`FONT`] is registered.
-const FAMILY: &str = "sans-serif";
+use crate::plot::{
+    BAR, Draw, centred, clip, color_of, colour_bar, edges, font, left_aligned, quantile,
+    robust_range,
+};
+pub use crate::plot::{ColorScale, write_png, write_svg};
 /// Pixel height of the figure.
 const FIG_H: u32 = 640;
 /// Narrowest and widest panel, in pixels.
@@ -26,50 +23,14 @@ const Y_LAB: u32 = 72;
 const TITLE_H: u32 = 36;
 /// Height of the caption line under the plots.
 const CAPTION_H: u32 = 44;
-/// Width right of the plot: gap, colour bar, its tick labels, its label, spacing.
-const BAR: (u32, u32, u32, u32, u32) = (14, 20, 56, 26, 16);
+/// Gap left of the colour bar, and spacing right of it.
+const BAR_GAP: (u32, u32) = (14, 16);
 /// Colour of invalid (masked, NaN) cells.
 const INVALID: RGBColor = RGBColor(200, 200, 200);
 /// Most arrows drawn along one grid row.
 const MAX_ARROWS_PER_ROW: usize = 40;
 /// Length of the 95th-percentile-speed arrow in (displayed) grid spacings.
 const ARROW_SPACINGS: f64 = 1.5;
-/// Diverging map (ColorBrewer RdBu, reversed): blue negative, white zero, red positive.
-const RDBU: [(u8, u8, u8); 11] = [
-    (5, 48, 97),
-    (33, 102, 172),
-    (67, 147, 195),
-    (146, 197, 222),
-    (209, 229, 240),
-    (247, 247, 247),
-    (253, 219, 199),
-    (244, 165, 130),
-    (214, 96, 77),
-    (178, 24, 43),
-    (103, 0, 31),
-];
-/// Sequential map (viridis, 9 anchors), dark at 0.
-const VIRIDIS: [(u8, u8, u8); 9] = [
-    (68, 1, 84),
-    (71, 45, 123),
-    (59, 82, 139),
-    (44, 114, 142),
-    (33, 145, 140),
-    (40, 174, 128),
-    (94, 201, 98),
-    (173, 220, 48),
-    (253, 231, 37),
-];
-
-/// How a panel's scalar is coloured.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ColorScale {
-    /// Symmetric about 0 (vorticity): blue < 0 < red.
-    Diverging,
-    /// From 0 upwards (|Δq|).
-    Sequential,
-}
-
 /// One panel: a scalar as filled cells, optionally the (u, v) quiver on top.
 pub struct Panel<'a> {
     /// Title above the panel.
@@ -120,48 +81,6 @@ pub struct Figure<'a> {
     pub caption: &'a str,
 }
 
-/// Writes the figure as SVG (atomically).
-pub fn write_svg(fig: &Figure, path: &Path) -> Result<()> {
-    let lay = layout(fig)?;
-    let mut svg = String::new();
-    let root = SVGBackend::with_string(&mut svg, (lay.w, lay.h)).into_drawing_area();
-    draw(root, fig, &lay)?;
-    write_atomic(path, svg.as_bytes())
-}
-
-/// Writes the figure as PNG (atomically): 640 px high, 600–900 px per panel, ≥ 900 px wide.
-pub fn write_png(fig: &Figure, path: &Path) -> Result<()> {
-    let lay = layout(fig)?;
-    let (w, h) = (lay.w, lay.h);
-    let mut rgb = vec![255u8; w as usize * h as usize * 3];
-    draw(
-        BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
-        fig,
-        &lay,
-    )?;
-    let mut bytes = Vec::new();
-    let mut enc = png::Encoder::new(&mut bytes, w, h);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    let mut writer = enc.write_header()?;
-    writer.write_image_data(&rgb)?;
-    writer.finish()?;
-    write_atomic(path, &bytes)
-}
-
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let name = path
-        .file_name()
-        .with_context(|| format!("{}: not a file path", path.display()))?;
-    let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        anyhow::Error::new(e).context(format!("renaming to {}", path.display()))
-    })
-}
-
 /// Pixel geometry of a figure.
 struct Layout {
     w: u32,
@@ -206,7 +125,7 @@ fn layout(fig: &Figure) -> Result<Layout> {
     }
     let (ex, ey) = (edges(fig.x), edges(fig.y));
     let (lx, ly) = (ex[ex.len() - 1] - ex[0], ey[ey.len() - 1] - ey[0]);
-    let right = BAR.0 + BAR.1 + BAR.2 + BAR.3 + BAR.4;
+    let right = BAR_GAP.0 + BAR.0 + BAR.1 + BAR.2 + BAR_GAP.1;
     let avail_h = (FIG_H - 20 - TITLE_H - X_LAB - CAPTION_H) as f64;
     let fill_w = (avail_h * lx / ly) as u32 + Y_LAB + right;
     let panel_w = fill_w.clamp(PANEL_W.0, PANEL_W.1);
@@ -226,85 +145,15 @@ fn layout(fig: &Figure) -> Result<Layout> {
     })
 }
 
-/// Registers the bundled font once (text layout needs it on every backend).
-fn register() -> Result<()> {
-    static DONE: OnceLock<bool> = OnceLock::new();
-    let ok = *DONE
-        .get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok());
-    ensure!(ok, "plot: bundled font could not be loaded");
-    Ok(())
-}
-
-/// Text style of the given pixel size in the bundled font.
-fn font(size: f64) -> TextStyle<'static> {
-    (FAMILY, size).into_font().color(&BLACK)
-}
-
-/// The `p`-quantile (0..=1) of finite values, by nearest rank.
-fn quantile(mut v: Vec<f64>, p: f64) -> Option<f64> {
-    v.retain(|t| t.is_finite());
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    Some(v[((v.len() - 1) as f64 * p).round() as usize])
-}
-
-/// Piecewise-linear colour of `t` ∈ [0, 1] through `anchors`.
-fn colormap(anchors: &[(u8, u8, u8)], t: f64) -> RGBColor {
-    let s = t.clamp(0.0, 1.0) * (anchors.len() - 1) as f64;
-    let i = (s.floor() as usize).min(anchors.len() - 2);
-    let f = s - i as f64;
-    let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * f).round() as u8;
-    let (a, b) = (anchors[i], anchors[i + 1]);
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
-}
-
 /// Colour range `(lo, hi)` of a panel, shared by panels of equal label and scale: the 99th
 /// percentile of |scalar| over their valid nodes (symmetric for a diverging scale).
 fn scalar_range(fig: &Figure, p: &Panel) -> (f64, f64) {
-    let values: Vec<f64> = fig
+    let values = fig
         .panels
         .iter()
         .filter(|q| q.scalar_label == p.scalar_label && q.scale == p.scale)
-        .flat_map(|q| {
-            q.scalar
-                .iter()
-                .zip(q.valid)
-                .filter(|t| *t.1)
-                .map(|t| t.0.abs())
-        })
-        .collect();
-    let m = quantile(values, 0.99).filter(|m| *m > 0.0).unwrap_or(1.0);
-    match p.scale {
-        ColorScale::Diverging => (-m, m),
-        ColorScale::Sequential => (0.0, m),
-    }
-}
-
-/// The diverging map's colour of `t` in [0, 1] (0.5 white) as RGB bytes, for other outputs
-/// (the Rerun vorticity images) to colour as the figures do.
-pub fn diverging_rgb(t: f64) -> [u8; 3] {
-    let c = colormap(&RDBU, t);
-    [c.0, c.1, c.2]
-}
-
-/// Colour of `s` in the range `(lo, hi)` on `scale`.
-fn color_of(scale: ColorScale, (lo, hi): (f64, f64), s: f64) -> RGBColor {
-    let t = (s - lo) / (hi - lo);
-    match scale {
-        ColorScale::Diverging => colormap(&RDBU, t),
-        ColorScale::Sequential => colormap(&VIRIDIS, t),
-    }
-}
-
-/// Cell edges around ascending nodes: midpoints, half a spacing beyond the ends.
-fn edges(a: &[f64]) -> Vec<f64> {
-    let n = a.len();
-    let mut e = vec![a[0] - 0.5 * (a[1] - a[0])];
-    e.extend(a.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-    e.push(a[n - 1] + 0.5 * (a[n - 1] - a[n - 2]));
-    e
+        .flat_map(|q| q.scalar.iter().zip(q.valid).filter(|t| *t.1).map(|t| *t.0));
+    robust_range(values, p.scale)
 }
 
 /// Quiver layout shared by all panels: node stride and data length per unit speed.
@@ -363,67 +212,22 @@ fn arrow(x: f64, y: f64, du: f64, dv: f64) -> Vec<(f64, f64)> {
     vec![head(1.0), tip, head(-1.0), tip, tail]
 }
 
-/// Liang–Barsky clip of a polyline to `[x0, x1] × [y0, y1]`: the visible runs.
-fn clip(poly: &[(f64, f64)], (x0, x1, y0, y1): (f64, f64, f64, f64)) -> Vec<Vec<(f64, f64)>> {
-    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
-    let mut open = false;
-    for s in poly.windows(2) {
-        let (a, b) = (s[0], s[1]);
-        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let (mut t0, mut t1) = (0.0f64, 1.0f64);
-        let sides = [
-            (-dx, a.0 - x0),
-            (dx, x1 - a.0),
-            (-dy, a.1 - y0),
-            (dy, y1 - a.1),
-        ];
-        let visible = sides.iter().all(|&(p, q)| {
-            if p == 0.0 {
-                return q >= 0.0;
-            }
-            let r = q / p;
-            if p < 0.0 {
-                t0 = t0.max(r);
-            } else {
-                t1 = t1.min(r);
-            }
-            t0 <= t1
-        });
-        if !visible {
-            open = false;
-            continue;
-        }
-        let at = |t: f64| (a.0 + t * dx, a.1 + t * dy);
-        if !(open && t0 == 0.0) {
-            runs.push(vec![at(t0)]);
-        }
-        if let Some(run) = runs.last_mut() {
-            run.push(at(t1));
-        }
-        open = t1 == 1.0;
-    }
-    runs
-}
-
 /// Draws the whole figure on any plotters backend.
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &Figure, lay: &Layout) -> Result<()>
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure, lay: &Layout) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    register()?;
-    root.fill(&WHITE)?;
     let quiver = quiver(fig);
     let (ex, ey) = (edges(fig.x), edges(fig.y));
     let bounds = (ex[0], ex[ex.len() - 1], ey[0], ey[ey.len() - 1]);
     let (pw, ph, top) = (lay.pw, lay.ph, lay.top);
-    let block_w = Y_LAB + pw + BAR.0 + BAR.1 + BAR.2 + BAR.3;
+    let block_w = Y_LAB + pw + BAR_GAP.0 + BAR.0 + BAR.1 + BAR.2;
     let max_gamma = fig
         .markers
         .iter()
         .flatten()
         .map(|m| m.gamma.abs())
         .fold(0.0, f64::max);
-    let centre = Pos::new(HPos::Center, VPos::Center);
     let nx = fig.x.len();
     let mut first_left = 0;
     for (i, p) in fig.panels.iter().enumerate() {
@@ -433,7 +237,7 @@ where
         }
         let range = scalar_range(fig, p);
         let title_at = ((left + Y_LAB + pw / 2) as i32, (top + TITLE_H / 2) as i32);
-        root.draw_text(p.title, &font(22.0).pos(centre), title_at)?;
+        root.draw_text(p.title, &centred(22.0), title_at)?;
         let area = root
             .clone()
             .shrink((left, top + TITLE_H), (Y_LAB + pw, ph + X_LAB));
@@ -495,38 +299,16 @@ where
                 Circle::new((m.x, m.y), r, BLACK.stroke_width(2)),
             ])?;
         }
-        let bar_left = left + Y_LAB + pw + BAR.0;
+        let bar_left = left + Y_LAB + pw + BAR_GAP.0;
         let bar = root
             .clone()
-            .shrink((bar_left, top + TITLE_H), (BAR.1 + BAR.2, ph));
-        let mut cb = ChartBuilder::on(&bar)
-            .set_label_area_size(LabelAreaPosition::Right, BAR.2)
-            .build_cartesian_2d(0.0..1.0, range.0..range.1)?;
-        cb.configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .y_labels(7)
-            .label_style(font(15.0))
-            .draw()?;
-        let steps = 128;
-        let level = |j: usize| range.0 + (range.1 - range.0) * j as f64 / steps as f64;
-        cb.draw_series((0..steps).map(|j| {
-            let c = color_of(p.scale, range, 0.5 * (level(j) + level(j + 1)));
-            Rectangle::new([(0.0, level(j)), (1.0, level(j + 1))], c.filled())
-        }))?;
-        cb.draw_series([Rectangle::new([(0.0, range.0), (1.0, range.1)], BLACK)])?;
-        let label_at = (
-            (bar_left + BAR.1 + BAR.2 + BAR.3 / 2) as i32,
-            (top + TITLE_H + ph / 2) as i32,
-        );
-        let style = font(18.0).transform(FontTransform::Rotate270).pos(centre);
-        root.draw_text(p.scalar_label, &style, label_at)?;
+            .shrink((bar_left, top + TITLE_H), (BAR.0 + BAR.1 + BAR.2, ph));
+        colour_bar(&bar, p.scale, range, p.scalar_label)?;
     }
     let baseline = (top + TITLE_H + ph + X_LAB + CAPTION_H / 2) as i32;
-    let left = Pos::new(HPos::Left, VPos::Center);
     root.draw_text(
         fig.caption,
-        &font(17.0).pos(left),
+        &left_aligned(17.0),
         (first_left as i32, baseline),
     )?;
     if let Some(q) = quiver {
@@ -542,10 +324,23 @@ where
         ))?;
         root.draw_text(
             &label,
-            &font(17.0).pos(left),
+            &left_aligned(17.0),
             ((x + len) as i32 + 10, baseline),
         )?;
     }
-    root.present()?;
     Ok(())
+}
+
+impl Draw for Figure<'_> {
+    fn size(&self) -> Result<(u32, u32)> {
+        let lay = layout(self)?;
+        Ok((lay.w, lay.h))
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw(root, self, &layout(self)?)
+    }
 }

@@ -6,7 +6,8 @@ use super::compare::{Comparison, OffsetFit, Settings, Vec2Json, Vortex};
 use super::map::Mapping;
 use super::median::MedianReport;
 use super::metrics::Metrics;
-use super::plot::{ColorScale, Figure, Marker, Panel};
+use super::plot::{Figure, Marker, Panel};
+use crate::plot::ColorScale;
 use super::vortices::Matching;
 use crate::field::output::Field;
 use crate::record::mcap_sink::{Channel, McapFile};
@@ -263,9 +264,9 @@ pub fn write_all(c: &Comparison, recording: &Path, dir: &Path) -> anyhow::Result
     for (name, png) in [("compare.svg", false), ("compare.png", true)] {
         let path = dir.join(name);
         if png {
-            super::plot::write_png(&fig, &path)?;
+            crate::plot::write_png(&fig, &path)?;
         } else {
-            super::plot::write_svg(&fig, &path)?;
+            crate::plot::write_svg(&fig, &path)?;
         }
         written.push(path);
     }

@@ -137,7 +137,7 @@ pub(crate) fn vorticity_image(w: &ScalarField, range: f64) -> (rerun::Image, rer
         for ix in 0..nx {
             let k = g.at(ix, iy);
             let rgb = if w.valid[k] {
-                super::plot::diverging_rgb(0.5 + 0.5 * w.values[k] / range)
+                crate::plot::diverging_rgb(0.5 + 0.5 * w.values[k] / range)
             } else {
                 [200, 200, 200]
             };

@@ -1,15 +1,21 @@
 //! The Rerun sink: the same step records as the MCAP sink, as a Rerun stream to a viewer it
 //! spawns, to a gRPC address, or to a .rrd file, with a blueprint that lays the views out.
 //!
-//! Rerun's 2D views draw y downwards; the flow and pressure views log y = -Z and y = -dp so
-//! that Z and dp point up on screen. Time series are logged as they are.
+//! Rerun's 2D views draw y downwards; the flow view logs y = -Z so that Z points up on
+//! screen. Distributions along the body (dp, skin friction, M) are bar charts over s, time
+//! series are logged as they are; each plot holds one unit. The blueprint has only the views
+//! the case has; at the end of the run it is sent again with the time-series axes set to the
+//! range of the run without its outliers (the impulsive start's spike).
 
 use super::{Due, Sink, StepRecord, TopicId};
+use crate::case::Case;
+use crate::plot::chart::robust_axis;
 use anyhow::Context;
 use rerun::blueprint::{
-    BarChartView, Blueprint, BlueprintActivation, Horizontal, Spatial2DView, TimeSeriesView,
-    Vertical,
+    BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial2DView,
+    TimeSeriesView, Vertical,
 };
+use std::collections::BTreeMap;
 use std::net::{TcpStream, ToSocketAddrs};
 use std::path::PathBuf;
 use std::time::Duration;
@@ -31,6 +37,7 @@ pub mod entity {
     pub const COLLOCATION: &str = "flow/collocation";
     pub const NORMALS: &str = "flow/normals";
     pub const WAKE: &str = "flow/wake";
+    /// Pressure jump dp(s) at the collocation points, a bar chart over s.
     pub const PRESSURE_JUMP: &str = "distributions/dp";
     pub const CL: &str = "coefficients/cl";
     pub const CT: &str = "coefficients/ct";
@@ -41,12 +48,36 @@ pub mod entity {
     /// exerts drag.
     pub const FRICTION_UPPER: &str = "viscous/upper";
     pub const FRICTION_LOWER: &str = "viscous/lower";
+    /// Component of the wake points holding each vortex's circulation.
+    pub const GAMMA: &str = "gamma";
     /// Drag coefficient: total skin friction / (0.5 rho U^2 l).
     pub const CD: &str = "coefficients/cd";
     /// Bending moment M(s) at the nodes, a bar chart over s, when the case has a beam.
     pub const BENDING_MOMENT: &str = "beam/m";
-    /// Mechanical power along the body, integrated.
-    pub const POWER: &str = "coefficients/power";
+    /// Mechanical power along the body, integrated (its own unit, its own plot).
+    pub const POWER: &str = "mechanics/power";
+}
+
+/// The optional views: those a case has.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Views {
+    /// Recoil is on: the recoil plots.
+    pub recoil: bool,
+    /// A boundary layer: the skin-friction charts and cd.
+    pub drag: bool,
+    /// A beam: the bending moment and the mechanical power.
+    pub beam: bool,
+}
+
+impl Views {
+    /// The views of `case`.
+    pub fn of_case(case: &Case) -> Self {
+        Views {
+            recoil: case.recoil.enabled,
+            drag: case.boundary_layer.is_some(),
+            beam: case.beam.is_some(),
+        }
+    }
 }
 
 /// Streams step records to Rerun. A failing viewer never stops the run: the first error is
@@ -54,6 +85,10 @@ pub mod entity {
 pub struct RerunSink {
     rec: rerun::RecordingStream,
     broken: bool,
+    views: Views,
+    /// Every value logged to each time-series entity, for the axis ranges of the final
+    /// blueprint.
+    series: BTreeMap<&'static str, Vec<f64>>,
 }
 
 /// Host and port of a gRPC URL such as rerun+http://127.0.0.1:9876/proxy.
@@ -90,10 +125,22 @@ impl RerunSink {
         })
     }
 
-    /// The sink of a run, with the run's blueprint.
-    pub fn new(target: &Target, case_name: &str) -> anyhow::Result<Self> {
-        let rec = Self::stream_with_layout(target, case_name, layout())?;
-        Ok(RerunSink { rec, broken: false })
+    /// The sink of a run, with the run's blueprint (the views `views` says the case has).
+    pub fn new(target: &Target, case_name: &str, views: Views) -> anyhow::Result<Self> {
+        let rec = Self::stream_with_layout(target, case_name, layout(views))?;
+        Ok(RerunSink {
+            rec,
+            broken: false,
+            views,
+            series: BTreeMap::new(),
+        })
+    }
+
+    /// Logs a scalar of a time series and keeps it for the axis range.
+    fn scalar(&mut self, path: &'static str, value: f64) -> anyhow::Result<()> {
+        self.series.entry(path).or_default().push(value);
+        self.rec.log(path, &rerun::Scalars::new([value]))?;
+        Ok(())
     }
 
     /// A stream to `target` with `blueprint` as its active and default layout.
@@ -113,11 +160,10 @@ impl RerunSink {
         Ok(rec)
     }
 
-    fn log_step(&self, r: &StepRecord, due: &Due) -> anyhow::Result<()> {
+    fn log_step(&mut self, r: &StepRecord, due: &Due) -> anyhow::Result<()> {
         use entity::*;
-        let rec = &self.rec;
-        rec.set_time_sequence("step", r.step() as i64);
-        rec.set_duration_secs("sim_time", r.t());
+        self.rec.set_time_sequence("step", r.step() as i64);
+        self.rec.set_duration_secs("sim_time", r.t());
         let b = &r.body;
         let l = b.s.last().copied().unwrap_or(1.0);
         if due.get(TopicId::Body) {
@@ -128,17 +174,14 @@ impl RerunSink {
         }
         if due.get(TopicId::Loads) {
             let ld = &r.loads;
-            rec.log(
-                PRESSURE_JUMP,
-                &rerun::LineStrips2D::new([up(&ld.sc, &ld.dp)]),
-            )?;
-            rec.log(CL, &rerun::Scalars::new([ld.cl]))?;
-            rec.log(CT, &rerun::Scalars::new([ld.ct]))?;
+            self.rec.log(PRESSURE_JUMP, &bars(&ld.sc, &ld.dp))?;
+            self.scalar(CL, ld.cl)?;
+            self.scalar(CT, ld.ct)?;
         }
         if due.get(TopicId::Recoil) {
-            rec.log(RECOIL_R, &rerun::Scalars::new([r.recoil.r_z]))?;
-            rec.log(RECOIL_THETA, &rerun::Scalars::new([r.recoil.theta]))?;
-            rec.log(RECOIL_RX, &rerun::Scalars::new([r.recoil.r_x]))?;
+            self.scalar(RECOIL_R, r.recoil.r_z)?;
+            self.scalar(RECOIL_THETA, r.recoil.theta)?;
+            self.scalar(RECOIL_RX, r.recoil.r_x)?;
         }
         if let Some(d) = r.drag.as_ref().filter(|_| due.get(TopicId::Drag)) {
             let reduced = |e: &[f64]| -> Vec<f64> {
@@ -159,27 +202,14 @@ impl RerunSink {
                     rerun::Color::from_rgb(40, 90, 220),
                 ),
             ] {
-                rec.log(
-                    path,
-                    &rerun::LineStrips2D::new([up(&d.s, &reduced(e))]).with_colors([colour]),
-                )?;
+                self.rec
+                    .log(path, &bars(&d.s, &reduced(e)).with_color(colour))?;
             }
-            rec.log(CD, &rerun::Scalars::new([d.cd]))?;
+            self.scalar(CD, d.cd)?;
         }
         if let Some(beam) = r.beam.as_ref().filter(|_| due.get(TopicId::Beam)) {
-            // One bar a node, as wide as the body it stands for.
-            let n = beam.s.len();
-            let widths = (0..n).map(|k| {
-                let (a, b) = (beam.s[k.saturating_sub(1)], beam.s[(k + 1).min(n - 1)]);
-                (0.5 * (b - a)) as f32
-            });
-            rec.log(
-                BENDING_MOMENT,
-                &rerun::BarChart::new(beam.m.as_slice())
-                    .with_abscissa(beam.s.as_slice())
-                    .with_widths(widths),
-            )?;
-            rec.log(POWER, &rerun::Scalars::new([beam.power_total]))?;
+            self.rec.log(BENDING_MOMENT, &bars(&beam.s, &beam.m))?;
+            self.scalar(POWER, beam.power_total)?;
         }
         Ok(())
     }
@@ -192,14 +222,18 @@ impl RerunSink {
             COLLOCATION,
             &rerun::Points2D::new(up(&b.xc, &b.zc)).with_radii([0.002]),
         )?;
+        // Short, thin and light: the body line stays visible under them.
         let normals: Vec<[f32; 2]> =
             b.nx.iter()
                 .zip(&b.nz)
-                .map(|(&nx, &nz)| [(0.02 * l * nx) as f32, (-0.02 * l * nz) as f32])
+                .map(|(&nx, &nz)| [(0.008 * l * nx) as f32, (-0.008 * l * nz) as f32])
                 .collect();
         rec.log(
             NORMALS,
-            &rerun::Arrows2D::from_vectors(normals).with_origins(up(&b.xc, &b.zc)),
+            &rerun::Arrows2D::from_vectors(normals)
+                .with_origins(up(&b.xc, &b.zc))
+                .with_radii([0.0004])
+                .with_colors([rerun::Color::from_rgb(150, 150, 150)]),
         )?;
         Ok(())
     }
@@ -221,11 +255,21 @@ impl RerunSink {
             .gamma
             .iter()
             .map(|g| (0.002 + 0.01 * (g.abs() / peak).sqrt()) as f32);
+        // Gamma as a component of the points: hovering a vortex shows it.
+        let gamma = rerun::AnyValues::default().with_component_from_data(
+            GAMMA,
+            std::sync::Arc::new(rerun::external::arrow::array::Float64Array::from(
+                w.gamma.clone(),
+            )),
+        );
         self.rec.log(
             WAKE,
-            &rerun::Points2D::new(up(&w.x, &w.z))
-                .with_colors(colours)
-                .with_radii(radii),
+            &[
+                &rerun::Points2D::new(up(&w.x, &w.z))
+                    .with_colors(colours)
+                    .with_radii(radii) as &dyn rerun::AsComponents,
+                &gamma,
+            ],
         )?;
         Ok(())
     }
@@ -239,38 +283,177 @@ fn up(x: &[f64], z: &[f64]) -> Vec<[f32; 2]> {
         .collect()
 }
 
+/// A distribution along the body as a bar chart over s: one bar a station, as wide as the
+/// body it stands for.
+fn bars(s: &[f64], v: &[f64]) -> rerun::BarChart {
+    let n = s.len();
+    let widths = (0..n).map(|k| {
+        let (a, b) = (s[k.saturating_sub(1)], s[(k + 1).min(n - 1)]);
+        (0.5 * (b - a)) as f32
+    });
+    rerun::BarChart::new(v).with_abscissa(s).with_widths(widths)
+}
+
+/// A time-series view of `entities`.
+fn series_view(name: &str, entities: &[&str]) -> ContainerLike {
+    TimeSeriesView::new(name)
+        .with_origin("/")
+        .with_contents(entities.iter().map(|e| format!("/{e}")))
+        .into()
+}
+
+/// Blueprint path of a view.
+fn view_path(view: &ContainerLike) -> Option<String> {
+    match view {
+        ContainerLike::View(v) => Some(v.blueprint_path().to_string()),
+        _ => None,
+    }
+}
+
+/// The time-series views: name and entities, those of `views` only; one unit a view.
+fn series_views(views: Views) -> Vec<(&'static str, Vec<&'static str>)> {
+    use entity::*;
+    let mut out = vec![("force coefficients cl, ct (-)", vec![CL, CT])];
+    if views.drag {
+        out.push(("drag coefficient cd (-)", vec![CD]));
+    }
+    if views.beam {
+        out.push(("mechanical power (rho U^3 l)", vec![POWER]));
+    }
+    if views.recoil {
+        out.push(("recoil R_X, R (l)", vec![RECOIL_RX, RECOIL_R]));
+        out.push(("recoil Theta (rad)", vec![RECOIL_THETA]));
+    }
+    out
+}
+
 /// Flow field on the left; in the middle the distributions along the body (pressure jump,
-/// skin friction, bending moment); on the right the force coefficients and the recoil.
-fn layout() -> Blueprint {
-    Blueprint::new(
+/// and the skin friction and bending moment when the case has them) as bar charts over s; on
+/// the right the time series, one unit a plot. With `ranges` (by view name), the blueprint
+/// paths of the time-series views that have one, with their range.
+fn layout_with_axes(
+    views: Views,
+    ranges: &BTreeMap<String, (f64, f64)>,
+) -> (Blueprint, Vec<(String, (f64, f64))>) {
+    use entity::*;
+    let bar = |name: &str, entity: &str| -> ContainerLike {
+        BarChartView::new(name)
+            .with_origin(format!("/{entity}"))
+            .into()
+    };
+    let mut distributions = vec![bar("pressure jump dp(s) (rho U^2)", PRESSURE_JUMP)];
+    if views.drag {
+        distributions.push(bar(
+            "skin friction E sqrt(s/l), upper side (-)",
+            FRICTION_UPPER,
+        ));
+        distributions.push(bar(
+            "skin friction E sqrt(s/l), lower side (-)",
+            FRICTION_LOWER,
+        ));
+    }
+    if views.beam {
+        distributions.push(bar("bending moment M(s) (rho U^2 l^2)", BENDING_MOMENT));
+    }
+    let series: Vec<ContainerLike> = series_views(views)
+        .into_iter()
+        .map(|(name, entities)| series_view(name, &entities))
+        .collect();
+    let axes = series_views(views)
+        .iter()
+        .zip(&series)
+        .filter_map(|((name, _), view)| Some((view_path(view)?, *ranges.get(*name)?)))
+        .collect();
+    let blueprint = Blueprint::new(
         Horizontal::new([
-            Spatial2DView::new("flow: body and wake (Z up)")
+            Spatial2DView::new("flow: body and wake (Z up; hover a vortex for Gamma)")
                 .with_origin("/flow")
                 .into(),
-            Vertical::new([
-                Spatial2DView::new("pressure jump dp(s) (up)")
-                    .with_origin("/distributions")
-                    .into(),
-                Spatial2DView::new("skin friction E sqrt(s) (up; upper side red, lower blue)")
-                    .with_origin("/viscous")
-                    .into(),
-                BarChartView::new("bending moment M(s)")
-                    .with_origin("/beam")
-                    .into(),
-            ])
-            .into(),
-            Vertical::new([
-                TimeSeriesView::new("force coefficients")
-                    .with_origin("/coefficients")
-                    .into(),
-                TimeSeriesView::new("recoil R_X, R, Theta")
-                    .with_origin("/recoil")
-                    .into(),
-            ])
-            .into(),
+            Vertical::new(distributions).into(),
+            Vertical::new(series).into(),
         ])
         .with_column_shares([2.0, 1.2, 1.0]),
-    )
+    );
+    (blueprint, axes)
+}
+
+/// The layout of a case with the views `views`, without axis ranges.
+fn layout(views: Views) -> Blueprint {
+    layout_with_axes(views, &BTreeMap::new()).0
+}
+
+/// Sends `blueprint` to `rec` as active and default, with the y-axis range of each view in
+/// `axes` (blueprint path, range). The SDK's `TimeSeriesView` cannot set its axis, so the
+/// blueprint is rendered into memory and the views' `ScalarAxis` properties are added to it
+/// under the same blueprint store before it is sent.
+fn send_with_axes(
+    rec: &rerun::RecordingStream,
+    blueprint: &Blueprint,
+    axes: &[(String, (f64, f64))],
+) -> anyhow::Result<()> {
+    use rerun::external::re_log_types::LogMsg;
+    use rerun::external::re_sdk_types::blueprint::archetypes::ScalarAxis;
+    let activation = BlueprintActivation {
+        make_active: true,
+        make_default: true,
+    };
+    let (tmp, storage) = rerun::RecordingStreamBuilder::new("undulate").memory()?;
+    blueprint.send(&tmp, activation)?;
+    tmp.flush_blocking()?;
+    let mut msgs = storage.take();
+    let Some(LogMsg::BlueprintActivationCommand(cmd)) = msgs
+        .iter()
+        .position(|m| matches!(m, LogMsg::BlueprintActivationCommand(_)))
+        .map(|i| msgs.remove(i))
+    else {
+        anyhow::bail!("the blueprint has no activation command");
+    };
+    let id = cmd.blueprint_id.clone();
+    msgs.retain(|m| m.store_id() == &id);
+    let (props, prop_storage) = rerun::RecordingStreamBuilder::new("undulate")
+        .recording_id(id.recording_id().clone())
+        .blueprint()
+        .memory()?;
+    props.set_time_sequence("blueprint", 0);
+    for (path, (lo, hi)) in axes {
+        props.log(
+            format!("{path}/ScalarAxis"),
+            &ScalarAxis::new().with_range([*lo, *hi]),
+        )?;
+    }
+    props.flush_blocking()?;
+    msgs.extend(
+        prop_storage
+            .take()
+            .into_iter()
+            .filter(|m| matches!(m, LogMsg::ArrowMsg(..)))
+            .map(|mut m| {
+                m.set_store_id(id.clone());
+                m
+            }),
+    );
+    rec.send_blueprint(msgs, cmd);
+    Ok(())
+}
+
+impl RerunSink {
+    /// The run's blueprint again, its time-series axes set to the range of the values logged
+    /// after the start-up ([`robust_axis`]), so that the impulsive spike does not set it.
+    fn send_final_layout(&self) -> anyhow::Result<()> {
+        let ranges = series_views(self.views)
+            .into_iter()
+            .filter_map(|(name, entities)| {
+                let series: Vec<&[f64]> = entities
+                    .iter()
+                    .filter_map(|e| self.series.get(e))
+                    .map(Vec::as_slice)
+                    .collect();
+                (!series.is_empty()).then(|| (name.to_string(), robust_axis(&series)))
+            })
+            .collect();
+        let (blueprint, axes) = layout_with_axes(self.views, &ranges);
+        send_with_axes(&self.rec, &blueprint, &axes)
+    }
 }
 
 impl Sink for RerunSink {
@@ -286,6 +469,11 @@ impl Sink for RerunSink {
     }
 
     fn finish(&mut self) -> anyhow::Result<()> {
+        if !self.broken
+            && let Err(e) = self.send_final_layout()
+        {
+            eprintln!("warning: Rerun layout not sent at the end of the run: {e}");
+        }
         if let Err(e) = self.rec.flush_with_timeout(Duration::from_secs(5)) {
             eprintln!("warning: Rerun stream not fully flushed: {e}");
         }

@@ -10,14 +10,52 @@ use nalgebra::Complex;
 use std::f64::consts::PI;
 
 /// One comparison: what, the reference value, what we computed, the error and its bound.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize)]
 pub struct Anchor {
+    /// What is compared, with the case and the thesis equation.
     pub name: String,
+    /// The reference (analytic, or a second method).
     pub reference: f64,
+    /// What the program computed.
     pub computed: f64,
     /// Error as the anchor defines it (relative unless the name says otherwise).
     pub error: f64,
+    /// Largest error that passes.
     pub tolerance: f64,
+}
+
+/// `undulate validate --json`: the anchor table for machines.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Report {
+    /// Whether every anchor passed.
+    pub passed: bool,
+    /// The anchors, in the order of the text table.
+    pub anchors: Vec<AnchorRow>,
+}
+
+/// One anchor of a [`Report`]: its fields and whether it passed.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AnchorRow {
+    #[serde(flatten)]
+    pub anchor: Anchor,
+    /// error <= tolerance.
+    pub passed: bool,
+}
+
+impl Report {
+    /// The report of `anchors`.
+    pub fn of(anchors: &[Anchor]) -> Self {
+        Report {
+            passed: anchors.iter().all(Anchor::passed),
+            anchors: anchors
+                .iter()
+                .map(|a| AnchorRow {
+                    anchor: a.clone(),
+                    passed: a.passed(),
+                })
+                .collect(),
+        }
+    }
 }
 
 impl Anchor {
@@ -405,35 +443,63 @@ pub fn theodorsen_table() -> Vec<Anchor> {
     .collect()
 }
 
-/// Every anchor, as `undulate validate` prints them.
+/// A named group of anchors and the function that computes them.
+type Group = (&'static str, fn() -> Vec<Anchor>);
+
+/// The anchor groups of `undulate validate`, in table order.
+const GROUPS: [Group; 15] = [
+    ("Theodorsen", theodorsen_table),
+    ("steady plate", || steady_plate(40)),
+    ("Wagner", || wagner(50, None)),
+    ("pitch-heave", || pitch_heave(40)),
+    ("pitch-heave pressure", || pitch_heave_pressure(160, 640)),
+    ("Garrick", || vec![garrick(80)]),
+    ("Garrick pitch-heave", || garrick_power("pitch-heave")),
+    ("Garrick heave power", || garrick_power("heave-garrick")),
+    ("recoil balance", || recoil_balance().0),
+    ("Kelvin", || {
+        vec![kelvin("saithe-2d", &["time.periods=3".into()])]
+    }),
+    ("Blasius", || vec![super::viscous::blasius()]),
+    (
+        "oscillating stream",
+        super::viscous::oscillating_stream_anchors,
+    ),
+    ("eel-beam", super::viscous::full_recoil_and_beam),
+    ("Lighthill 1960", || {
+        vec![super::elongated_body::lighthill_1960()]
+    }),
+    ("eel-ebt", || super::elongated_body::recoil_and_beam(4.0)),
+];
+
+/// The names of the anchor groups, for `undulate validate --group`.
+pub fn group_names() -> Vec<&'static str> {
+    GROUPS.iter().map(|g| g.0).collect()
+}
+
 /// Every anchor. A group that fails to run (a panic inside it) is one failed row naming it,
 /// so `undulate validate` always prints its table.
 pub fn all_anchors() -> Vec<Anchor> {
-    type Group = (&'static str, fn() -> Vec<Anchor>);
-    let groups: [Group; 15] = [
-        ("Theodorsen", theodorsen_table),
-        ("steady plate", || steady_plate(40)),
-        ("Wagner", || wagner(50, None)),
-        ("pitch-heave", || pitch_heave(40)),
-        ("pitch-heave pressure", || pitch_heave_pressure(160, 640)),
-        ("Garrick", || vec![garrick(80)]),
-        ("Garrick pitch-heave", || garrick_power("pitch-heave")),
-        ("Garrick heave power", || garrick_power("heave-garrick")),
-        ("recoil balance", || recoil_balance().0),
-        ("Kelvin", || {
-            vec![kelvin("saithe-2d", &["time.periods=3".into()])]
-        }),
-        ("Blasius", || vec![super::viscous::blasius()]),
-        (
-            "oscillating stream",
-            super::viscous::oscillating_stream_anchors,
-        ),
-        ("eel-beam", super::viscous::full_recoil_and_beam),
-        ("Lighthill 1960", || {
-            vec![super::elongated_body::lighthill_1960()]
-        }),
-        ("eel-ebt", || super::elongated_body::recoil_and_beam(4.0)),
-    ];
+    run_groups(&GROUPS)
+}
+
+/// The anchors of the groups named in `names` (case-insensitive), in table order; `Err` names
+/// the first unknown group.
+pub fn anchors_of(names: &[String]) -> Result<Vec<Anchor>, String> {
+    if let Some(bad) = names
+        .iter()
+        .find(|n| !GROUPS.iter().any(|g| g.0.eq_ignore_ascii_case(n)))
+    {
+        return Err(bad.clone());
+    }
+    let chosen: Vec<Group> = GROUPS
+        .into_iter()
+        .filter(|g| names.iter().any(|n| g.0.eq_ignore_ascii_case(n)))
+        .collect();
+    Ok(run_groups(&chosen))
+}
+
+fn run_groups(groups: &[Group]) -> Vec<Anchor> {
     groups
         .iter()
         .flat_map(|(name, group)| {

@@ -7,4 +7,4 @@ pub mod lighthill;
 pub mod theory;
 pub mod viscous;
 
-pub use anchors::{Anchor, all_anchors};
+pub use anchors::{Anchor, Report, all_anchors, anchors_of, group_names};

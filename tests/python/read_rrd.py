@@ -3,7 +3,9 @@ entity the number of rows and the steps logged, the coefficients/cl and coeffici
 in step order, and
 a digest of each entity's data (row ids and wall-clock log_time left out, so a live run, a
 streamed copy and a replay can be compared). Entity paths given after the file also have their
-columns at their last step reported whole (its rows merged), under "last"."""
+columns at their last step reported whole (its rows merged), under "last". Under "views",
+the views of the last blueprint in the file (the one active at the end): name, class and the
+y-axis range of time series where the blueprint sets one; "blueprints" counts them."""
 import hashlib
 import json
 import sys
@@ -32,6 +34,29 @@ for chunk in rr.experimental.RrdReader(sys.argv[1]).stream():
         rows[str(chunk.entity_path)].append({n: columns[n][i] for n in names})
 
 report = {"entities": {}, "digest": {}, "cl": [], "cd": [], "last": {}}
+
+
+def blueprint_views(reader, store):
+    """Name, class and y range of every view of a blueprint store, by view path."""
+    views = defaultdict(dict)
+    for chunk in reader.stream(store=store):
+        batch = chunk.to_record_batch()
+        path = str(chunk.entity_path)
+        for name in batch.schema.names:
+            value = batch.column(batch.schema.names.index(name)).to_pylist()[-1]
+            if name == "ViewBlueprint:display_name":
+                views[path]["name"] = value[0]
+            elif name == "ViewBlueprint:class_identifier":
+                views[path]["class"] = value[0]
+            elif name == "ScalarAxis:range" and path.endswith("/ScalarAxis"):
+                views[path[: -len("/ScalarAxis")]]["range"] = value[0]
+    return sorted(views.values(), key=lambda v: v.get("name", ""))
+
+
+reader = rr.experimental.RrdReader(sys.argv[1])
+blueprints = reader.blueprints()
+report["blueprints"] = len(blueprints)
+report["views"] = blueprint_views(reader, blueprints[-1]) if blueprints else []
 for path, entity_rows in rows.items():
     entity_rows.sort(key=lambda r: r["step"])
     report["entities"][path] = {
