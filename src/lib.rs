@@ -18,6 +18,7 @@ pub mod flow;
 pub mod free_swimming;
 pub mod kinematics;
 pub mod piv;
+pub mod plot;
 pub mod recoil;
 pub mod record;
 pub mod serde_points;

@@ -188,25 +188,46 @@ enum Command {
     Piv(PivCommand),
     /// Parameter sweeps: run them here (--jobs N) or on Slurm (--slurm), follow, collect.
     Sweep(SweepArgs),
-    /// Draw a summary figure of a sweep's table against one or two swept parameters.
-    Plot {
-        /// The sweep's results.csv (or its directory).
-        table: PathBuf,
-        /// The swept parameter on the horizontal axis.
+    /// Run the validation anchors and print reference, computed and error.
+    Validate {
+        /// Print the anchor table as JSON instead of text.
         #[arg(long)]
-        x: String,
-        /// A second swept parameter: one line per value.
+        json: bool,
+        /// Also draw every anchor against its reference into DIR (anchors.png, anchors.svg).
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
+        /// Figure files for --plots.
+        #[arg(long, value_enum, default_value = "both")]
+        format: undulate::plot::Format,
+        /// Only these anchor groups (comma-separated, e.g. Theodorsen,Wagner) [default: all].
+        #[arg(long, value_delimiter = ',')]
+        group: Vec<String>,
+    },
+    /// Draw the figures of a recording (.mcap): force coefficients, wake, dp(s, t), and M(s, t),
+    /// skin friction and recoil when the recording has them; or a summary figure of a sweep's
+    /// table (results.csv or its directory) against one or two swept parameters (--x, --y).
+    Plot {
+        input: PathBuf,
+        /// A recording's figures: their directory (created if missing) [default: plots]. A
+        /// sweep table's: the figure file, .png or .svg.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Step of the wake figure [default: the last step with /wake].
+        #[arg(long)]
+        step: Option<u64>,
+        /// Figure files of a recording.
+        #[arg(long, value_enum, default_value = "both")]
+        format: undulate::plot::Format,
+        /// Sweep table: the swept parameter on the horizontal axis.
+        #[arg(long)]
+        x: Option<String>,
+        /// Sweep table: a second swept parameter, one line per value.
         #[arg(long)]
         x2: Option<String>,
-        /// The summary figure (a column of the table).
+        /// Sweep table: the summary figure (a column of the table).
         #[arg(long)]
-        y: String,
-        /// Output figure, .png or .svg.
-        #[arg(long)]
-        out: PathBuf,
+        y: Option<String>,
     },
-    /// Run the validation anchors and print reference, computed and error.
-    Validate,
     /// Time a case: per-step cost with and without recoil, and of the MCAP and Rerun sinks.
     Bench {
         case: String,
@@ -284,20 +305,29 @@ impl RerunArgs {
             .chain(self.rerun_connect.clone().map(Target::Connect))
     }
 
-    /// The Rerun sinks asked for. A viewer that cannot be reached is a warning: the run goes
-    /// on without it. A .rrd that cannot be created is an error.
-    fn sinks(&self, case_name: &str) -> anyhow::Result<Vec<Box<dyn Sink>>> {
+    /// The Rerun sinks asked for, with the views of `case` (every view without one). A viewer
+    /// that cannot be reached is a warning: the run goes on without it. A .rrd that cannot be
+    /// created is an error.
+    fn sinks(&self, case_name: &str, case: Option<&Case>) -> anyhow::Result<Vec<Box<dyn Sink>>> {
         self.supported()?;
         #[cfg(feature = "rerun")]
         {
-            use undulate::record::rerun_sink::{RerunSink, Target};
+            use undulate::record::rerun_sink::{RerunSink, Target, Views};
+            let views = case.map_or(
+                Views {
+                    recoil: true,
+                    drag: true,
+                    beam: true,
+                },
+                Views::of_case,
+            );
             let mut out: Vec<Box<dyn Sink>> = Vec::new();
             use std::time::Duration;
             use undulate::record::detached::{Detached, WhenFull};
             // A viewer may fall behind and lose steps, never hold the run; a file gets every
             // step. Both run on threads of their own.
             for target in self.live() {
-                match RerunSink::new(&target, case_name) {
+                match RerunSink::new(&target, case_name, views) {
                     Ok(s) => out.push(Box::new(Detached::new(
                         "the Rerun viewer",
                         Box::new(s),
@@ -308,7 +338,7 @@ impl RerunArgs {
                 }
             }
             if let Some(path) = &self.rrd {
-                let file = RerunSink::new(&Target::Save(path.clone()), case_name)?;
+                let file = RerunSink::new(&Target::Save(path.clone()), case_name, views)?;
                 out.push(Box::new(Detached::new(
                     &format!("the Rerun file {}", path.display()),
                     Box::new(file),
@@ -320,7 +350,7 @@ impl RerunArgs {
         }
         #[cfg(not(feature = "rerun"))]
         {
-            let _ = case_name;
+            let _ = (case_name, case);
             Ok(Vec::new())
         }
     }
@@ -470,7 +500,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                 rerun_connect: rerun.rerun_connect.clone(),
                 ..rerun
             }
-            .sinks(&name)
+            .sinks(&name, recorded_case(&rec).as_ref())
             .and_then(|mut sinks| undulate::record::replay::replay(&rec, &mut sinks));
             if let (Some(partial), Some(rrd)) = (&partial, &rerun.rrd) {
                 match &steps {
@@ -653,19 +683,29 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Sweep(args) => undulate::sweep::cli::dispatch(args),
+        Command::Validate {
+            json,
+            plots,
+            format,
+            group,
+        } => validate(json, plots.as_deref(), format, &group),
         Command::Plot {
-            table,
+            input,
+            out,
+            step,
+            format,
             x,
             x2,
             y,
-            out,
-        } => {
-            undulate::sweep::plot::plot(&table, &x, x2.as_deref(), &y, &out)?;
-            Ok(ExitCode::SUCCESS)
-        }
-        Command::Validate => validate(),
+        } => plot(input, out, step, format, x, x2, y),
         Command::Bench { case, set } => bench(&case, &set),
     }
+}
+
+/// The case a recording was run with (its `case` metadata record), if it has a readable one.
+fn recorded_case(rec: &Recording) -> Option<Case> {
+    let meta = rec.metadata().ok()?;
+    Case::parse(meta.get("case")?.get("toml")?, &[]).ok()
 }
 
 /// Opens a recording for reading. A file that is not a readable recording (empty, not MCAP,
@@ -793,7 +833,7 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
         not_an_input("--rrd", rrd, &taken)?;
     }
     // The viewer sinks first: one that cannot start leaves nothing half-written.
-    let mut sinks: Vec<Box<dyn Sink>> = rerun.sinks(&case.name)?;
+    let mut sinks: Vec<Box<dyn Sink>> = rerun.sinks(&case.name, Some(&case))?;
     sinks.extend(undulate::record::foxglove_live::sink(opts.foxglove, &case)?);
     if !no_mcap {
         sinks.insert(0, Box::new(McapSink::create(out, &case, opts.encoding)?));
@@ -1010,8 +1050,43 @@ fn inspect(rec: &Recording) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn validate() -> anyhow::Result<ExitCode> {
-    let anchors = undulate::validate::all_anchors();
+/// `undulate validate`: the anchor table as text or JSON, and optionally its figure.
+fn validate(
+    json: bool,
+    plots: Option<&Path>,
+    format: undulate::plot::Format,
+    groups: &[String],
+) -> anyhow::Result<ExitCode> {
+    let anchors = if groups.is_empty() {
+        undulate::validate::all_anchors()
+    } else {
+        undulate::validate::anchors_of(groups).map_err(|bad| {
+            UsageError(format!(
+                "--group {bad}: not an anchor group (one of: {})",
+                undulate::validate::group_names().join(", ")
+            ))
+        })?
+    };
+    if let Some(dir) = plots {
+        for written in undulate::plot::anchors::plot(&anchors, dir, format)? {
+            eprintln!("wrote {written}");
+        }
+    }
+    let report = undulate::validate::Report::of(&anchors);
+    if json {
+        print_out(&format!("{}\n", serde_json::to_string_pretty(&report)?))?;
+    } else {
+        anchor_table(&anchors);
+    }
+    Ok(if report.passed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+/// The anchor table as text.
+fn anchor_table(anchors: &[undulate::validate::Anchor]) {
     say!(
         "{:<72} {:>12} {:>12} {:>10} {:>9}  ok",
         "anchor",
@@ -1020,7 +1095,7 @@ fn validate() -> anyhow::Result<ExitCode> {
         "error",
         "tolerance"
     );
-    for a in &anchors {
+    for a in anchors {
         say!(
             "{:<72} {:>12.6} {:>12.6} {:>10.2e} {:>9.1e}  {}",
             a.name,
@@ -1031,11 +1106,37 @@ fn validate() -> anyhow::Result<ExitCode> {
             if a.passed() { "yes" } else { "NO" }
         );
     }
-    Ok(if anchors.iter().all(|a| a.passed()) {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    })
+}
+
+/// `undulate plot`: a recording's figures, or a sweep table's summary figure.
+fn plot(
+    input: PathBuf,
+    out: Option<PathBuf>,
+    step: Option<u64>,
+    format: undulate::plot::Format,
+    x: Option<String>,
+    x2: Option<String>,
+    y: Option<String>,
+) -> anyhow::Result<ExitCode> {
+    must_exist(&input)?;
+    if input.extension().is_some_and(|e| e == "mcap") {
+        let out = out.unwrap_or_else(|| "plots".into());
+        not_an_input("--out", &out, std::slice::from_ref(&input))?;
+        let opts = undulate::plot::recording::Options { out, step, format };
+        for written in undulate::plot::recording::plot(&input, &opts)? {
+            say!("wrote {written}");
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let (Some(x), Some(y), Some(out)) = (x, y, out) else {
+        return Err(UsageError(format!(
+            "plot {}: give a recording (.mcap), or a sweep table with --x, --y and --out",
+            input.display()
+        ))
+        .into());
+    };
+    undulate::sweep::plot::plot(&input, &x, x2.as_deref(), &y, &out)?;
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Wall time of every step of a run into `sinks`, and whether recoil was active.
@@ -1258,7 +1359,8 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
     #[cfg(feature = "rerun")]
     {
         use undulate::record::rerun_sink::{RerunSink, Target};
-        let rrd = RerunSink::new(&Target::Save(dir.join("bench.rrd")), &case.name)?;
+        let views = undulate::record::rerun_sink::Views::of_case(&case);
+        let rrd = RerunSink::new(&Target::Save(dir.join("bench.rrd")), &case.name, views)?;
         say!(
             "Rerun sink (.rrd): {:.3} ms/step in the writing thread (encoding goes on in the SDK's threads)",
             sink_ms(Box::new(rrd))?

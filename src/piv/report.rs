@@ -6,7 +6,8 @@ use super::compare::{Comparison, Settings, Vortex};
 use super::map::Mapping;
 use super::median::MedianReport;
 use super::metrics::Metrics;
-use super::plot::{ColorScale, Figure, Marker, Panel};
+use super::plot::{Figure, Marker, Panel};
+use crate::plot::ColorScale;
 use crate::field::output::Field;
 use crate::record::mcap_sink::{Channel, McapFile};
 use crate::record::topics::schema_text;
@@ -232,9 +233,9 @@ pub fn write_all(c: &Comparison, recording: &Path, dir: &Path) -> anyhow::Result
     for (name, png) in [("compare.svg", false), ("compare.png", true)] {
         let path = dir.join(name);
         if png {
-            super::plot::write_png(&fig, &path)?;
+            crate::plot::write_png(&fig, &path)?;
         } else {
-            super::plot::write_svg(&fig, &path)?;
+            crate::plot::write_svg(&fig, &path)?;
         }
         written.push(path);
     }

@@ -2,7 +2,7 @@
 //! figure of a sweep's table against one swept parameter, one line per value of a second.
 
 use super::SweepError;
-use crate::piv::plot::{Drawing, font, png_file, register, svg_file};
+use crate::plot::{Draw, font, write_png, write_svg};
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -98,9 +98,9 @@ pub fn plot(table: &Path, x: &str, x2: Option<&str>, y: &str, out: &Path) -> Res
         y: y.to_string(),
     };
     if png {
-        png_file(&fig, out)
+        write_png(&fig, out)
     } else {
-        svg_file(&fig, out)
+        write_svg(&fig, out)
     }
 }
 
@@ -117,21 +117,19 @@ fn padded(v: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-impl Drawing for SweepFigure {
-    fn size(&self) -> (u32, u32) {
-        (900, 600)
+impl Draw for SweepFigure {
+    fn size(&self) -> Result<(u32, u32)> {
+        Ok((900, 600))
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<()>
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
     where
         DB::ErrorType: 'static,
     {
-        register()?;
-        root.fill(&WHITE)?;
         let points = || self.lines.iter().flat_map(|l| l.points.iter());
         let (x0, x1) = padded(points().map(|p| p.0));
         let (y0, y1) = padded(points().map(|p| p.1));
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(root)
             .caption(format!("{} against {}", self.y, self.x), font(24.0))
             .margin(16)
             .x_label_area_size(50)
@@ -169,7 +167,6 @@ impl Drawing for SweepFigure {
                 .border_style(BLACK)
                 .draw()?;
         }
-        root.present()?;
         Ok(())
     }
 }
