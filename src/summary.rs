@@ -185,7 +185,12 @@ pub fn summarise(case: &Case, dt: f64, history: &[StepFigures]) -> Summary {
     let drags: Vec<DragFigures> = window.iter().filter_map(|h| h.drag).collect();
     let beams: Vec<BeamFigures> = window.iter().filter_map(|h| h.beam).collect();
     let (thrust, power) = (mean(|h| h.thrust), mean(|h| h.power));
-    let swim_speed = some_mean(window.iter().filter_map(|h| h.swim.map(|s| s.speed)).collect());
+    let swim_speed = some_mean(
+        window
+            .iter()
+            .filter_map(|h| h.swim.map(|s| s.speed))
+            .collect(),
+    );
     Summary {
         steps: history.len(),
         last_period: per.is_some(),

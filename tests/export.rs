@@ -110,11 +110,7 @@ fn strings_are_quoted() {
     let file = dir.path().join("notes.mcap");
     let mut mcap = McapFile::create(
         &file,
-        &[Channel {
-            topic: "/notes",
-            schema_name: "notes",
-            schema: "{\"type\": \"object\"}",
-        }],
+        &[Channel::json("/notes", "notes", "{\"type\": \"object\"}")],
         ("case", BTreeMap::new()),
     )
     .unwrap();

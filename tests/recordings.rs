@@ -115,7 +115,8 @@ fn recovers(broken: &Path, fixed: &Path, counts: &[(&str, u64)]) {
     println!("{}", String::from_utf8_lossy(&o.stdout).trim());
     let rec = Recording::open(fixed).unwrap();
     let topics = rec.topics().unwrap();
-    for (topic, n) in counts {
+    // The data topics; the Foxglove scene channels (`/scene/*`) are not the reader's.
+    for (topic, n) in counts.iter().filter(|(t, _)| !t.starts_with("/scene/")) {
         assert_eq!(topics[*topic].count, *n, "{topic}");
     }
     let meta = rec.metadata().unwrap();

@@ -268,7 +268,12 @@ fn the_summary_of_a_recording_is_the_summary_of_its_run() {
     let dt = sim.dt;
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("eel.mcap");
-    let sink = undulate::record::mcap_sink::McapSink::create(&path, &case.to_toml()).unwrap();
+    let sink = undulate::record::mcap_sink::McapSink::create(
+        &path,
+        &case,
+        undulate::record::topics::Encoding::Json,
+    )
+    .unwrap();
     let mut sinks: Vec<Box<dyn Sink>> = vec![Box::new(sink)];
     let mut history = Vec::new();
     sim.run(
@@ -279,6 +284,7 @@ fn the_summary_of_a_recording_is_the_summary_of_its_run() {
                 &r.recoil,
                 r.drag.as_ref(),
                 r.beam.as_ref(),
+                r.swim.as_ref(),
             ))
         },
         None,

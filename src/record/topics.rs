@@ -122,6 +122,7 @@ impl TopicId {
             TopicId::Recoil => protobuf::descriptor::<Recoil>(),
             TopicId::Drag => protobuf::descriptor::<Drag>(),
             TopicId::Beam => protobuf::descriptor::<Beam>(),
+            TopicId::Swim => protobuf::descriptor::<Swim>(),
         }
     }
 
