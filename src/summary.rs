@@ -242,7 +242,13 @@ pub fn from_recording(path: &Path) -> anyhow::Result<(Case, Summary)> {
         use crate::record::reader::Item;
         match item {
             Item::Metadata("case", meta) => case_toml = meta.get("toml").cloned(),
-            Item::Message { topic, data, .. } => {
+            // The data topics (JSON), not the Foxglove scene's.
+            Item::Message {
+                topic,
+                data,
+                json: true,
+                ..
+            } => {
                 let json: serde_json::Value = serde_json::from_slice(data)?;
                 let step = json["step"].as_u64().context("a message without step")?;
                 let s = steps.entry(step).or_default();

@@ -176,12 +176,19 @@ fn output_schedule_thins_one_topic() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("output.wake_every"));
 }
 
-/// Every message of a recording from `from_step` on: topic and bytes, in file order.
+/// Every message of the data topics (JSON; not the Foxglove scene's) of a recording from
+/// `from_step` on: topic and bytes, in file order.
 fn messages_from(path: &Path, from_step: u64) -> Vec<(String, Vec<u8>)> {
     let rec = Recording::open(path).unwrap();
     let mut out = Vec::new();
     rec.for_each(|item| {
-        if let Item::Message { topic, data, .. } = item {
+        if let Item::Message {
+            topic,
+            data,
+            json: true,
+            ..
+        } = item
+        {
             let v: serde_json::Value = serde_json::from_slice(data)?;
             if v["step"].as_u64().unwrap() >= from_step {
                 out.push((topic.to_string(), data.to_vec()));

@@ -142,7 +142,11 @@ fn recorded_toml_reproduces_the_run() {
         again.to_str().unwrap(),
     ]);
     let (messages2, meta2) = contents(&again);
-    assert_eq!(messages.len(), 12 * 4, "/body /wake /loads /recoil a step");
+    assert_eq!(
+        messages.len(),
+        12 * (4 + 3),
+        "/body /wake /loads /recoil and the three /scene/* topics a step"
+    );
     assert!(messages == messages2, "the re-run's messages differ");
     assert_eq!(meta, meta2);
 }

@@ -928,7 +928,14 @@ fn phase_bins_match_the_model_phase() {
         by_phase(&[multi.to_str().unwrap().into()], &all, "multi").0,
         Some(0)
     );
-    let rows = |out: &str| json(&dir.path().join(out).join("metrics.json"))["rows"].clone();
+    // The rows but for their output directory.
+    let rows = |out: &str| {
+        let mut rows = json(&dir.path().join(out).join("metrics.json"))["rows"].clone();
+        for r in rows.as_array_mut().unwrap() {
+            r.as_object_mut().unwrap().remove("dir");
+        }
+        rows
+    };
     assert_eq!(rows("singles"), rows("multi"));
     assert!((rows("multi")[0]["metrics"]["ri"].as_f64().unwrap()) >= 0.99);
     // A range picks frames by index; a frame past the last or a bad index is exit 2.

@@ -21,14 +21,17 @@ def open(path) -> "Recording":
 
 
 class Recording:
-    """Every message of an undulate recording, by topic, and its metadata records."""
+    """Every message of an undulate recording's data topics, by topic, and its metadata
+    records (the Foxglove scene topics, `foxglove.*` schemas, are for Foxglove and left out)."""
 
     def __init__(self, path):
         self.path = Path(path)
         self._messages: dict[str, list[dict]] = {}
         with self.path.open("rb") as f:
             reader = make_reader(f, validate_crcs=True, decoder_factories=FACTORIES)
-            for _, channel, _, decoded in reader.iter_decoded_messages(log_time_order=False):
+            for schema, channel, _, decoded in reader.iter_decoded_messages(log_time_order=False):
+                if schema is not None and schema.name.startswith("foxglove."):
+                    continue
                 self._messages.setdefault(channel.topic, []).append(decoded)
             self.metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
         for messages in self._messages.values():

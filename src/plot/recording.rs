@@ -91,7 +91,14 @@ struct Data {
 fn read(rec: &Recording, step: Option<u64>) -> Result<Data> {
     let mut d = Data::default();
     rec.for_each(|item| {
-        let Item::Message { topic, data, .. } = item else {
+        // The data topics (JSON), not the Foxglove scene's.
+        let Item::Message {
+            topic,
+            data,
+            json: true,
+            ..
+        } = item
+        else {
             return Ok(());
         };
         let json = || format!("a message on {topic}");
