@@ -936,7 +936,18 @@ fn phase_bins_match_the_model_phase() {
         }
         rows
     };
-    assert_eq!(rows("singles"), rows("multi"));
+    let (from_files, from_zones) = (rows("singles"), rows("multi"));
+    for (a, b) in from_files
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(from_zones.as_array().unwrap())
+    {
+        for (k, v) in a.as_object().unwrap() {
+            assert_eq!(v, &b[k], "bin {}: {k}", a["bin"]);
+        }
+    }
+    assert_eq!(from_files, from_zones);
     assert!((rows("multi")[0]["metrics"]["ri"].as_f64().unwrap()) >= 0.99);
     // A range picks frames by index; a frame past the last or a bad index is exit 2.
     let some = [&bins[..], &["--piv-frames", "0:5"]].concat();

@@ -62,8 +62,11 @@ fn python_package_reads_every_topic_of_every_builtin_case() {
                 csv.to_str().unwrap(),
             ]);
         }
+        // The data topics: the package leaves the Foxglove scene (`/scene/*`) to Foxglove.
         for topic in Recording::open(&file).unwrap().health().counts.keys() {
-            *expect_topics.entry(topic.clone()).or_default() += 1;
+            if !topic.starts_with("/scene/") {
+                *expect_topics.entry(topic.clone()).or_default() += 1;
+            }
         }
         names.push(*name);
     }

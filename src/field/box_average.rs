@@ -102,12 +102,16 @@ pub fn window_velocities_on_grid(
     let area = 4.0 * half.x * half.y;
     let (nx, ny) = (x.len(), y.len());
     let zero = || vec![Vec2::zeros(); nx * ny];
+    // Fixed blocks of vortices summed in order, so that the result does not depend on how
+    // rayon shares the work (a fold and reduce would add in a different order each run).
+    const BLOCK: usize = 32;
     sources
-        .par_iter()
-        .zip(gamma)
-        .fold(
-            || (zero(), Vec::new()),
-            |(mut acc, mut lattice), (p, &g)| {
+        .par_chunks(BLOCK)
+        .zip(gamma.par_chunks(BLOCK))
+        .map(|(ps, gs)| {
+            let mut acc = zero();
+            let mut lattice = Vec::with_capacity(ex.len() * ey.len());
+            for (p, &g) in ps.iter().zip(gs) {
                 lattice.clear();
                 lattice.extend(
                     ey.iter()
@@ -121,14 +125,16 @@ pub fn window_velocities_on_grid(
                             g * from_corners(at(x1, y1), at(x2, y1), at(x1, y2), at(x2, y2), area);
                     }
                 }
-                (acc, lattice)
-            },
-        )
-        .map(|(acc, _)| acc)
-        .reduce(zero, |mut a, b| {
+            }
+            acc
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .reduce(|mut a, b| {
             a.iter_mut().zip(b).for_each(|(a, b)| *a += b);
             a
         })
+        .unwrap_or_else(zero)
 }
 
 /// Counter-clockwise circulation enclosed by the window around each target divided by its
