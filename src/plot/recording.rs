@@ -129,8 +129,11 @@ fn read(rec: &Recording, step: Option<u64>) -> Result<Data> {
     Ok(d)
 }
 
+/// A named column of rows of `R`.
+type Column<'a, R> = (&'a str, fn(&R) -> f64);
+
 /// Time series of named columns of `rows`.
-fn series<R>(rows: &[R], t: impl Fn(&R) -> f64, columns: &[(&str, fn(&R) -> f64)]) -> Vec<Series> {
+fn series<R>(rows: &[R], t: impl Fn(&R) -> f64, columns: &[Column<R>]) -> Vec<Series> {
     columns
         .iter()
         .map(|(label, f)| Series {

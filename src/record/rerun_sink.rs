@@ -327,14 +327,14 @@ fn series_views(views: Views) -> Vec<(&'static str, Vec<&'static str>)> {
     out
 }
 
+/// Blueprint paths of time-series views and their y range.
+type Ranges = Vec<(String, (f64, f64))>;
+
 /// Flow field on the left; in the middle the distributions along the body (pressure jump,
 /// and the skin friction and bending moment when the case has them) as bar charts over s; on
 /// the right the time series, one unit a plot. With `ranges` (by view name), the blueprint
 /// paths of the time-series views that have one, with their range.
-fn layout_with_axes(
-    views: Views,
-    ranges: &BTreeMap<String, (f64, f64)>,
-) -> (Blueprint, Vec<(String, (f64, f64))>) {
+fn layout_with_axes(views: Views, ranges: &BTreeMap<String, (f64, f64)>) -> (Blueprint, Ranges) {
     use entity::*;
     let bar = |name: &str, entity: &str| -> ContainerLike {
         BarChartView::new(name)
