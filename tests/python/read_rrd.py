@@ -56,7 +56,10 @@ def blueprint_views(reader, store):
 reader = rr.experimental.RrdReader(sys.argv[1])
 blueprints = reader.blueprints()
 report["blueprints"] = len(blueprints)
-report["views"] = blueprint_views(reader, blueprints[-1]) if blueprints else []
+# RrdReader lists the blueprint stores in no set order: the one active at the end is the
+# run's last, which sets the time series' y ranges (the first one sets none).
+views = [blueprint_views(reader, b) for b in blueprints]
+report["views"] = max(views, key=lambda v: sum("range" in w for w in v), default=[])
 for path, entity_rows in rows.items():
     entity_rows.sort(key=lambda r: r["step"])
     report["entities"][path] = {
