@@ -239,26 +239,23 @@ pub fn from_recording(path: &Path) -> anyhow::Result<(Case, Summary)> {
     let mut steps: BTreeMap<u64, Step> = BTreeMap::new();
     let mut case_toml = None;
     let rec = Recording::open_with(path, |item| {
-        use crate::record::reader::Item;
+        use crate::record::reader::{Item, step_of};
         match item {
             Item::Metadata("case", meta) => case_toml = meta.get("toml").cloned(),
-            // The data topics (JSON), not the Foxglove scene's.
+            // The data topics the figures need (the scene's and the wake are passed over).
             Item::Message {
-                topic,
+                topic: topic @ ("/loads" | "/recoil" | "/drag" | "/beam" | "/swim"),
                 data,
                 json: true,
                 ..
             } => {
-                let json: serde_json::Value = serde_json::from_slice(data)?;
-                let step = json["step"].as_u64().context("a message without step")?;
-                let s = steps.entry(step).or_default();
+                let s = steps.entry(step_of(data)?).or_default();
                 match topic {
-                    "/loads" => s.loads = Some(serde_json::from_value(json)?),
-                    "/recoil" => s.recoil = Some(serde_json::from_value(json)?),
-                    "/drag" => s.drag = Some(serde_json::from_value(json)?),
-                    "/beam" => s.beam = Some(serde_json::from_value(json)?),
-                    "/swim" => s.swim = Some(serde_json::from_value(json)?),
-                    _ => {}
+                    "/loads" => s.loads = Some(serde_json::from_slice(data)?),
+                    "/recoil" => s.recoil = Some(serde_json::from_slice(data)?),
+                    "/drag" => s.drag = Some(serde_json::from_slice(data)?),
+                    "/beam" => s.beam = Some(serde_json::from_slice(data)?),
+                    _ => s.swim = Some(serde_json::from_slice(data)?),
                 }
             }
             _ => {}

@@ -6,7 +6,7 @@ use crate::Vec2;
 use crate::case::{Case, FlowKind};
 use crate::flow::kernel::Kernel;
 use crate::record::messages::{Body, Loads, Recoil, Wake};
-use crate::record::reader::{Item, Recording};
+use crate::record::reader::{Item, Recording, step_of};
 use anyhow::{Context, bail};
 
 /// Which recorded step.
@@ -476,24 +476,3 @@ fn tail_track(index: &[StepIndex]) -> (Vec<f64>, Vec<f64>) {
         .unzip()
 }
 
-/// The step number of a message: read off the start of undulate's own messages, which begin
-/// `{"step":N` (the field order of every message type), else by parsing the whole message.
-fn step_of(data: &[u8]) -> anyhow::Result<u64> {
-    #[derive(serde::Deserialize)]
-    struct StepOnly {
-        step: u64,
-    }
-    const HEAD: &[u8] = b"{\"step\":";
-    if let Some(rest) = data.strip_prefix(HEAD) {
-        let digits = rest.iter().take_while(|b| b.is_ascii_digit()).count();
-        if digits > 0
-            && rest.get(digits).is_some_and(|&b| b == b',' || b == b'}')
-            && let Ok(n) = std::str::from_utf8(&rest[..digits])
-                .expect("ASCII digits")
-                .parse()
-        {
-            return Ok(n);
-        }
-    }
-    Ok(serde_json::from_slice::<StepOnly>(data)?.step)
-}

@@ -11,7 +11,7 @@ use serde::Deserialize;
 use super::chart::{Chart, Figure, Lines, Map, Scatter, Series};
 use super::{ColorScale, Format, Written};
 use crate::piv::cli::InputError;
-use crate::record::reader::{Item, Recording};
+use crate::record::reader::Recording;
 
 /// What `plot` draws and where.
 pub struct Options {
@@ -20,11 +20,6 @@ pub struct Options {
     /// Step of the wake figure [default: the last step with /wake].
     pub step: Option<u64>,
     pub format: Format,
-}
-
-#[derive(Deserialize)]
-struct StepOnly {
-    step: u64,
 }
 
 #[derive(Deserialize)]
@@ -90,21 +85,8 @@ struct Data {
 /// Reads the recording in one walk; keeps /wake (and /body) only at `step`, or the latest.
 fn read(rec: &Recording, step: Option<u64>) -> Result<Data> {
     let mut d = Data::default();
-    rec.for_each(|item| {
-        // The data topics (JSON), not the Foxglove scene's.
-        let Item::Message {
-            topic,
-            data,
-            json: true,
-            ..
-        } = item
-        else {
-            return Ok(());
-        };
+    rec.for_each_data(|topic, at, _, data| {
         let json = || format!("a message on {topic}");
-        let at = serde_json::from_slice::<StepOnly>(data)
-            .with_context(json)?
-            .step;
         d.last_step = d.last_step.max(at);
         let wanted = step.is_none_or(|s| s == at);
         match topic {

@@ -376,6 +376,143 @@ impl ser::Serializer for Element<'_> {
     }
 }
 
+/// A data topic's message read back from the wire into the JSON the JSON encoding writes
+/// (the same fields in the same order, the same numbers), so that every reader of this
+/// program reads a protobuf recording as it reads a JSON one. Built from the
+/// FileDescriptorSet the recording carries as the channel's schema.
+#[derive(Clone, Debug)]
+pub struct Decoder {
+    /// The fields by number (1, 2, ...): name and kind.
+    fields: Vec<(String, Kind)>,
+}
+
+impl Decoder {
+    /// The decoder of a schema's FileDescriptorSet, if it describes a flat message of this
+    /// program's kinds with fields numbered 1, 2, ... (what [`Descriptor`] writes).
+    pub fn new(file_descriptor_set: &[u8]) -> Option<Decoder> {
+        let set = FileDescriptorSet::decode(file_descriptor_set).ok()?;
+        let [file] = &set.file[..] else { return None };
+        let [message] = &file.message_type[..] else {
+            return None;
+        };
+        let fields = message
+            .field
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                let repeated = f.label() == Label::Repeated;
+                let kind = match (f.r#type(), repeated) {
+                    (Type::Double, false) => Kind::Double,
+                    (Type::Uint64, false) => Kind::Uint64,
+                    (Type::Bool, false) => Kind::Bool,
+                    (Type::String, false) => Kind::String,
+                    (Type::Double, true) => Kind::Doubles,
+                    (Type::Bool, true) => Kind::Bools,
+                    _ => return None,
+                };
+                (f.number() == i as i32 + 1).then(|| (f.name().to_string(), kind))
+            })
+            .collect::<Option<_>>()?;
+        Some(Decoder { fields })
+    }
+
+    /// The message `wire` as JSON, written into `out` (cleared first). Fields left out of the
+    /// wire (proto3's empty arrays) read as their zero value.
+    pub fn to_json(&self, wire: &[u8], out: &mut Vec<u8>) -> Result<(), WireError> {
+        let bad = |what: &str| WireError(format!("malformed message: {what}"));
+        let mut values: Vec<serde_json::Value> = self
+            .fields
+            .iter()
+            .map(|(_, kind)| match kind {
+                Kind::Double => 0.0.into(),
+                Kind::Uint64 => 0u64.into(),
+                Kind::Bool => false.into(),
+                Kind::String => "".into(),
+                Kind::Doubles | Kind::Bools => serde_json::Value::Array(Vec::new()),
+            })
+            .collect();
+        let mut r = WireReader(wire);
+        while !r.0.is_empty() {
+            let key = r.varint().ok_or_else(|| bad("a key"))?;
+            let (number, wire_type) = (key >> 3, key & 7);
+            let Some((_, kind)) = number
+                .checked_sub(1)
+                .and_then(|i| self.fields.get(i as usize))
+            else {
+                return Err(bad("an unknown field number"));
+            };
+            let slot = &mut values[number as usize - 1];
+            *slot = match (kind, wire_type) {
+                (Kind::Double, FIXED64) => r.f64().ok_or_else(|| bad("a double"))?.into(),
+                (Kind::Uint64, VARINT) => r.varint().ok_or_else(|| bad("an integer"))?.into(),
+                (Kind::Bool, VARINT) => (r.varint().ok_or_else(|| bad("a bool"))? != 0).into(),
+                (Kind::String, LEN) => {
+                    let b = r.len_delimited().ok_or_else(|| bad("a string"))?;
+                    String::from_utf8(b.to_vec())
+                        .map_err(|_| bad("a string that is not UTF-8"))?
+                        .into()
+                }
+                (Kind::Doubles | Kind::Bools, LEN) => {
+                    let mut packed = WireReader(r.len_delimited().ok_or_else(|| bad("an array"))?);
+                    let mut items = Vec::new();
+                    while !packed.0.is_empty() {
+                        items.push(if *kind == Kind::Doubles {
+                            packed.f64().ok_or_else(|| bad("a double array"))?.into()
+                        } else {
+                            (packed.varint().ok_or_else(|| bad("a bool array"))? != 0).into()
+                        });
+                    }
+                    serde_json::Value::Array(items)
+                }
+                _ => return Err(bad("a field of the wrong wire type")),
+            };
+        }
+        out.clear();
+        out.push(b'{');
+        for (i, ((name, _), value)) in self.fields.iter().zip(&values).enumerate() {
+            if i > 0 {
+                out.push(b',');
+            }
+            serde_json::to_writer(&mut *out, name).map_err(|e| WireError(e.to_string()))?;
+            out.push(b':');
+            serde_json::to_writer(&mut *out, value).map_err(|e| WireError(e.to_string()))?;
+        }
+        out.push(b'}');
+        Ok(())
+    }
+}
+
+/// Reads wire-format values off the front of a byte slice.
+struct WireReader<'a>(&'a [u8]);
+
+impl<'a> WireReader<'a> {
+    fn varint(&mut self) -> Option<u64> {
+        let mut v = 0u64;
+        for shift in (0..64).step_by(7) {
+            let (&b, rest) = self.0.split_first()?;
+            self.0 = rest;
+            v |= u64::from(b & 0x7f) << shift;
+            if b < 0x80 {
+                return Some(v);
+            }
+        }
+        None
+    }
+
+    fn f64(&mut self) -> Option<f64> {
+        let (b, rest) = self.0.split_first_chunk::<8>()?;
+        self.0 = rest;
+        Some(f64::from_le_bytes(*b))
+    }
+
+    fn len_delimited(&mut self) -> Option<&'a [u8]> {
+        let n = usize::try_from(self.varint()?).ok()?;
+        let (b, rest) = (self.0.get(..n)?, self.0.get(n..)?);
+        self.0 = rest;
+        Some(b)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -413,5 +550,28 @@ mod tests {
             d.proto_text()
                 .contains("  repeated bool backflow_lower = 14;\n")
         );
+    }
+
+    /// A message written to the wire and read back gives the JSON encoding's bytes exactly,
+    /// an empty array (left out of the wire) and -0.0 included.
+    #[test]
+    fn decoding_gives_the_json_encoding() {
+        let m = Drag {
+            step: 7,
+            t: -0.0,
+            s: vec![0.25, 1.0 / 3.0],
+            backflow_lower: vec![true, false],
+            ..Default::default()
+        };
+        let decoder = Decoder::new(&descriptor::<Drag>().file_descriptor_set()).unwrap();
+        let mut json = Vec::new();
+        decoder.to_json(&encode(&m).unwrap(), &mut json).unwrap();
+        assert_eq!(
+            String::from_utf8(json).unwrap(),
+            serde_json::to_string(&m).unwrap()
+        );
+        let mut cut = encode(&m).unwrap();
+        cut.pop();
+        assert!(decoder.to_json(&cut, &mut Vec::new()).is_err());
     }
 }

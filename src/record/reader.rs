@@ -13,6 +13,7 @@
 //! parts are damaged and how many messages per topic are readable; [`Recording::salvage`]
 //! reads the readable part of a damaged file (for `undulate recover`).
 
+use super::protobuf::{Decoder, PACKAGE};
 use anyhow::Context;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::File;
@@ -54,10 +55,15 @@ pub enum Item<'a> {
     /// number and publish time as written.
     Message {
         topic: &'a str,
-        /// Whether the payload is JSON (a data topic), not a Foxglove scene message.
+        /// Whether `data` is JSON: a data topic (in either encoding), not a Foxglove scene
+        /// message.
         json: bool,
         log_time: u64,
+        /// The payload: a data topic's JSON (a protobuf one's read back into the JSON its
+        /// JSON encoding writes, the same bytes), a scene message's protobuf.
         data: &'a [u8],
+        /// The payload as written in the file.
+        raw: &'a [u8],
         channel: u16,
         sequence: u32,
         publish_time: u64,
@@ -147,7 +153,7 @@ pub enum ReadError {
     #[error("{0}: not an MCAP file (it does not start with the MCAP magic bytes)")]
     NotMcap(String),
     #[error(
-        "{path}: an MCAP file, but not an undulate recording: {} (undulate reads JSON messages)",
+        "{path}: an MCAP file, but not an undulate recording: {} (undulate reads its own data topics, JSON or protobuf)",
         list_foreign(foreign)
     )]
     Foreign {
@@ -267,6 +273,31 @@ impl Recording {
             .into());
         }
         Ok(())
+    }
+
+    /// Calls `f` with the topic, step number, log time and JSON bytes of every message of the
+    /// data topics (either encoding), in file order.
+    pub fn for_each_data(
+        &self,
+        mut f: impl FnMut(&str, u64, u64, &[u8]) -> anyhow::Result<()>,
+    ) -> anyhow::Result<()> {
+        self.for_each(|item| match item {
+            Item::Message {
+                topic,
+                json: true,
+                log_time,
+                data,
+                ..
+            } => {
+                let step = step_of(data).with_context(|| {
+                    format!(
+                        "a message on {topic} has no step number: not a recording of `undulate run`"
+                    )
+                })?;
+                f(topic, step, log_time, data)
+            }
+            _ => Ok(()),
+        })
     }
 
     /// Calls `f` with the topic, log time and JSON body of every message of the data topics.
@@ -461,6 +492,39 @@ struct Tail {
     damage: Option<Damage>,
 }
 
+/// The decoder of a channel holding this program's data topics in protobuf (an `undulate.*`
+/// schema whose FileDescriptorSet describes a message this program writes).
+fn data_decoder(c: &ChannelDecl) -> Option<Decoder> {
+    let s = c.schema.as_ref()?;
+    (c.message_encoding == "protobuf"
+        && s.encoding == "protobuf"
+        && s.name.starts_with(&format!("{PACKAGE}.")))
+    .then(|| Decoder::new(&s.data))?
+}
+
+/// The step number of a data topic's message: read off the start of this program's own
+/// messages, which begin `{"step":N` (the field order of every message type), else by
+/// parsing the whole message.
+pub fn step_of(data: &[u8]) -> anyhow::Result<u64> {
+    #[derive(serde::Deserialize)]
+    struct StepOnly {
+        step: u64,
+    }
+    const HEAD: &[u8] = b"{\"step\":";
+    if let Some(rest) = data.strip_prefix(HEAD) {
+        let digits = rest.iter().take_while(|b| b.is_ascii_digit()).count();
+        if digits > 0
+            && rest.get(digits).is_some_and(|&b| b == b',' || b == b'}')
+            && let Ok(n) = std::str::from_utf8(&rest[..digits])
+                .expect("ASCII digits")
+                .parse()
+        {
+            return Ok(n);
+        }
+    }
+    Ok(serde_json::from_slice::<StepOnly>(data)?.step)
+}
+
 /// Whether a channel is the Foxglove scene this program writes beside the data topics
 /// (protobuf messages of a `foxglove.*` well-known schema): read past, not foreign.
 fn is_scene(c: &ChannelDecl) -> bool {
@@ -607,6 +671,10 @@ struct Walk<'f> {
     announced: BTreeSet<u16>,
     /// Messages on channels the file does not declare: count per channel id.
     orphans: BTreeMap<u16, u64>,
+    /// The protobuf data channels' decoders (None: not one), made at their first message.
+    decoders: BTreeMap<u16, Option<Decoder>>,
+    /// The JSON of the protobuf message being handed out.
+    json: Vec<u8>,
 }
 
 impl Walk<'_> {
@@ -633,21 +701,36 @@ impl Walk<'_> {
                     *self.orphans.entry(channel).or_default() += 1;
                     return Ok(true);
                 };
-                if decl.message_encoding != "json" && !is_scene(decl) {
+                let (json, scene) = (decl.message_encoding == "json", is_scene(decl));
+                let decoder = match (json, scene) {
+                    (false, false) => self
+                        .decoders
+                        .entry(channel)
+                        .or_insert_with(|| data_decoder(decl))
+                        .as_ref(),
+                    _ => None,
+                };
+                if !json && !scene && decoder.is_none() {
                     let entry = (decl.topic.clone(), decl.message_encoding.clone());
                     if !self.scan.foreign.contains(&entry) {
                         self.scan.foreign.push(entry);
                     }
                     return Ok(true);
                 }
+                if let Some(d) = decoder
+                    && d.to_json(f.0, &mut self.json).is_err()
+                {
+                    return Ok(false);
+                }
                 if self.announced.insert(channel) {
                     (self.f)(Item::Channel(decl))?;
                 }
                 (self.f)(Item::Message {
                     topic: &decl.topic,
-                    json: decl.message_encoding == "json",
+                    json: !scene,
                     log_time,
-                    data: f.0,
+                    data: if decoder.is_some() { &self.json } else { f.0 },
+                    raw: f.0,
                     channel,
                     sequence,
                     publish_time,
@@ -862,6 +945,8 @@ fn walk(path: &Path, f: &mut dyn FnMut(Item) -> anyhow::Result<()>) -> anyhow::R
         channels: tail.channels,
         announced: BTreeSet::new(),
         orphans: BTreeMap::new(),
+        decoders: BTreeMap::new(),
+        json: Vec::new(),
     };
     if let Some(d) = tail.damage {
         walk.scan.damage.push(d);

@@ -69,7 +69,7 @@ fn write(rec: &Recording, path: &Path) -> anyhow::Result<()> {
                 ids.insert(c.id, id);
             }
             Item::Message {
-                data,
+                raw,
                 channel,
                 sequence,
                 log_time,
@@ -82,7 +82,7 @@ fn write(rec: &Recording, path: &Path) -> anyhow::Result<()> {
                     log_time,
                     publish_time,
                 };
-                w.write_to_known_channel(&header, data)?;
+                w.write_to_known_channel(&header, raw)?;
             }
         }
         Ok(())

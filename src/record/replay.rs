@@ -1,6 +1,6 @@
 //! Replay: turns a recording back into step records and hands them to sinks, streaming.
 
-use super::reader::{Item, Recording};
+use super::reader::Recording;
 use super::{Due, Sink, StepRecord, TopicId};
 use anyhow::Context;
 
@@ -9,23 +9,7 @@ use anyhow::Context;
 pub fn replay(rec: &Recording, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<u64> {
     let mut current: Option<(u64, StepRecord, Due)> = None;
     let mut steps = 0;
-    let result = rec.for_each(|item| {
-        let Item::Message {
-            topic,
-            data,
-            json: true,
-            ..
-        } = item
-        else {
-            return Ok(());
-        };
-        let step: u64 = serde_json::from_slice::<StepOnly>(data)
-            .with_context(|| {
-                format!(
-                    "a message on {topic} has no step number: not a recording of `undulate run`"
-                )
-            })?
-            .step;
+    let result = rec.for_each_data(|topic, step, _, data| {
         if current.as_ref().is_some_and(|(s, ..)| *s != step) {
             if let Some((_, record, due)) = current.take() {
                 emit(&record, &due, sinks)?;
@@ -55,10 +39,6 @@ pub fn replay(rec: &Recording, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<u6
     result
 }
 
-#[derive(serde::Deserialize)]
-struct StepOnly {
-    step: u64,
-}
 
 /// Hands one step to the sinks, with the topics the recording has at that step.
 fn emit(record: &StepRecord, due: &Due, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<()> {
