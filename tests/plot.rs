@@ -6,7 +6,7 @@ mod common;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use common::undulate;
+use common::{undulate, undulate_ok};
 
 /// The files `plot` or `validate` says it wrote: path -> stated (width, height).
 fn written(text: &str) -> BTreeMap<String, (u32, u32)> {
@@ -64,7 +64,7 @@ fn check_figures(files: &BTreeMap<String, (u32, u32)>, dir: &Path, stems: &[&str
 fn plot_draws_what_the_recording_has() {
     let dir = tempfile::tempdir().unwrap();
     let eel = dir.path().join("eel.mcap");
-    let o = undulate(&[
+    undulate_ok(&[
         "run",
         "eel-beam",
         "--set",
@@ -74,21 +74,19 @@ fn plot_draws_what_the_recording_has() {
         "--out",
         eel.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = dir.path().join("eel-figures");
-    let o = undulate(&[
+    let o = undulate_ok(&[
         "plot",
         eel.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let files = written(&String::from_utf8_lossy(&o.stdout));
     let all = ["coefficients", "dp", "friction", "moment", "recoil", "wake"];
     check_figures(&files, &out, &all);
 
     let plate = dir.path().join("wagner.mcap");
-    let o = undulate(&[
+    undulate_ok(&[
         "run",
         "wagner",
         "--set",
@@ -96,9 +94,8 @@ fn plot_draws_what_the_recording_has() {
         "--out",
         plate.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = dir.path().join("plate-figures");
-    let o = undulate(&[
+    let o = undulate_ok(&[
         "plot",
         plate.to_str().unwrap(),
         "--out",
@@ -106,7 +103,6 @@ fn plot_draws_what_the_recording_has() {
         "--step",
         "10",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let files = written(&String::from_utf8_lossy(&o.stdout));
     check_figures(&files, &out, &["coefficients", "dp", "wake"]);
 
@@ -140,7 +136,7 @@ fn plot_format_and_bad_input() {
     ]);
     assert!(o.status.success());
     let out = dir.path().join("svg");
-    let o = undulate(&[
+    let o = undulate_ok(&[
         "plot",
         rec.to_str().unwrap(),
         "--out",
@@ -148,7 +144,6 @@ fn plot_format_and_bad_input() {
         "--format",
         "svg",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let files = written(&String::from_utf8_lossy(&o.stdout));
     assert!(
         !files.is_empty() && files.keys().all(|p| p.ends_with(".svg")),
@@ -165,7 +160,7 @@ fn plot_format_and_bad_input() {
 fn validate_json_and_plots() {
     let dir = tempfile::tempdir().unwrap();
     let groups = "Theodorsen,steady plate";
-    let o = undulate(&[
+    let o = undulate_ok(&[
         "validate",
         "--group",
         groups,
@@ -173,7 +168,6 @@ fn validate_json_and_plots() {
         "--plots",
         dir.path().to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let text = undulate(&["validate", "--group", groups]);
     let table = String::from_utf8_lossy(&text.stdout);

@@ -4,18 +4,13 @@
 
 mod common;
 
+use common::{undulate, undulate_ok};
+
 use std::net::TcpListener;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 use undulate::record::reader::Recording;
-
-fn undulate(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_undulate"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 fn have_rerun_sdk() -> bool {
     common::required(common::python_has("rerun"), "Python rerun-sdk==0.36.3")
@@ -69,8 +64,7 @@ fn rrd_holds_every_entity_once_per_step_and_the_mcap_cl() {
         "--out",
         mcap.to_str().unwrap(),
     ]);
-    let o = undulate(&args);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    undulate_ok(&args);
     let report = rrd_report(&rrd);
     use undulate::record::rerun_sink::entity::*;
     for path in [
@@ -130,7 +124,7 @@ fn rrd_axis_ignores_the_start_spike_and_wake_points_carry_gamma() {
         "--out",
         mcap.to_str().unwrap(),
     ]);
-    assert!(undulate(&args).status.success());
+    undulate_ok(&args);
     use undulate::record::rerun_sink::entity::*;
     let report = rrd_report_with(&rrd, &[&format!("/{WAKE}")]);
     let cl = mcap_values(&mcap, "/loads", "cl");
@@ -178,7 +172,7 @@ fn rrd_views_are_those_the_case_has() {
     }
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("s.rrd");
-    let o = undulate(&[
+    undulate_ok(&[
         "run",
         "saithe-2d",
         "--set",
@@ -187,7 +181,6 @@ fn rrd_views_are_those_the_case_has() {
         rrd.to_str().unwrap(),
         "--no-mcap",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report = rrd_report(&rrd);
     assert_eq!(
         views(&report),
@@ -220,7 +213,7 @@ fn rrd_shows_the_skin_friction_once_the_layer_starts() {
     }
     let dir = tempfile::tempdir().unwrap();
     let (rrd, mcap) = (dir.path().join("e.rrd"), dir.path().join("e.mcap"));
-    let o = undulate(&[
+    undulate_ok(&[
         "run",
         "eel",
         "--set",
@@ -230,7 +223,6 @@ fn rrd_shows_the_skin_friction_once_the_layer_starts() {
         "--out",
         mcap.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report = rrd_report(&rrd);
     use undulate::record::rerun_sink::entity::*;
     for path in [FRICTION_UPPER, FRICTION_LOWER, CD] {
@@ -269,7 +261,7 @@ fn rrd_shows_the_bending_moment_of_a_beam_case() {
     }
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("b.rrd");
-    let o = undulate(&[
+    undulate_ok(&[
         "run",
         "beam-small",
         "--set",
@@ -278,7 +270,6 @@ fn rrd_shows_the_bending_moment_of_a_beam_case() {
         rrd.to_str().unwrap(),
         "--no-mcap",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report = rrd_report(&rrd);
     use undulate::record::rerun_sink::entity::*;
     for path in [BENDING_MOMENT, POWER] {
@@ -317,14 +308,13 @@ fn replay_of_the_mcap_equals_the_live_rrd() {
             "--out",
             mcap.to_str().unwrap(),
         ]);
-        assert!(undulate(&args).status.success());
-        let o = undulate(&[
+        undulate_ok(&args);
+        undulate_ok(&[
             "replay",
             mcap.to_str().unwrap(),
             "--rrd",
             replayed.to_str().unwrap(),
         ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let (a, b) = (rrd_report(&live), rrd_report(&replayed));
         assert_eq!(a["digest"].as_object().unwrap().len(), entities, "{run:?}");
         assert_eq!(a["digest"], b["digest"], "{run:?}");
@@ -400,8 +390,7 @@ fn streams_to_a_headless_viewer() {
         "--rrd",
         direct.to_str().unwrap(),
     ]);
-    let o = undulate(&args);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    undulate_ok(&args);
     // The viewer writes as it receives; give it a moment, then stop it as Ctrl-C would.
     std::thread::sleep(Duration::from_secs(1));
     stop_viewer(viewer, "-INT");
