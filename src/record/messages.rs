@@ -112,7 +112,8 @@ pub struct Loads {
 pub struct Recoil {
     pub step: u64,
     pub t: f64,
-    /// Streamwise recoil translation R_X (Section 5.6; 0 unless `recoil.streamwise`).
+    /// Streamwise recoil translation R_X (Section 5.6; 0 unless `recoil.streamwise`; in a
+    /// free run, whose frame stands still, the body frame origin's whole X).
     pub r_x: f64,
     /// dR_X/dt: the change of swimming speed (eq 3.17).
     pub r_x_dot: f64,
@@ -129,7 +130,7 @@ pub struct Recoil {
     pub residual_x: f64,
     /// Z-force residual, hydrodynamic minus inertial (eq 3.8), after solving.
     pub residual_z: f64,
-    /// Moment residual about the frame origin (-Ut, R), hydrodynamic (suction included) minus
+    /// Moment residual about the frame origin (-Ut + R_X, R), hydrodynamic (suction included) minus
     /// inertial (eq 3.10).
     pub residual_moment: f64,
     /// Newton/Broyden iterations this step (0 when inactive).
