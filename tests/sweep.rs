@@ -10,9 +10,10 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 use std::time::SystemTime;
 
-/// The sweep: the eel-recoil base case (`base = "eel-free"` there once free swimming is in),
-/// short runs (3 periods of 40 steps, 40 panels) with the beam, 3 frequencies x 4 amplitudes;
-/// its 12 runs take ~11 s on 2 cores. The file the README's figure comes from.
+/// The sweep: the eel swimming freely (`eel-free`), short runs (8 periods of 40 steps, 40
+/// panels) with the beam, 4 amplitudes x 3 frequencies, each frequency starting near the
+/// speed it reaches; its 12 runs take ~70 s on 2 cores. The file the README's figure comes
+/// from.
 const SWEEP: &str = include_str!("../docs/sweep-eel.toml");
 
 fn undulate(args: &[&str]) -> Output {
@@ -115,19 +116,21 @@ fn copy(from: &Path, to: &Path) {
 }
 
 /// 12 runs with readable names, every figure there and finite, and the swept parameters
-/// acting (no two runs give the same thrust; at each amplitude the thrust grows with the
-/// frequency).
+/// acting: no two runs swim at the same speed, and at each amplitude the self-propelled speed
+/// grows with the frequency (the wave travels faster; measured 0.66, 0.88, 1.12 body lengths
+/// per unit time at A = 0.004).
 #[test]
 fn a_local_sweep_gives_a_table_of_every_run() {
     let dir = local_sweep();
     let table = rows(&read(&dir.join("results.csv")));
     assert_eq!(table.len(), 12);
-    assert_eq!(table[5]["run"], "0005-omega=11.35-A=0.006");
+    assert_eq!(table[5]["run"], "0005-A=0.006-omega=14.0-U0=1.3");
     let figures = [
         "mean_thrust",
         "mean_power",
         "efficiency",
         "recoil_amplitude",
+        "self_propelled_speed",
         "max_bending_moment",
         "mean_drag",
     ];
@@ -137,22 +140,16 @@ fn a_local_sweep_gives_a_table_of_every_run() {
             let v: f64 = row[f].parse().unwrap_or_else(|_| panic!("{f}: {row:?}"));
             assert!(v.is_finite(), "{f}: {row:?}");
         }
-        // Not free swimming: no self-propelled speed.
-        assert_eq!(row["self_propelled_speed"], "", "{row:?}");
     }
-    let thrust: Vec<f64> = table
+    let speed: Vec<f64> = table
         .iter()
-        .map(|r| r["mean_thrust"].parse().unwrap())
+        .map(|r| r["self_propelled_speed"].parse().unwrap())
         .collect();
-    for (i, a) in thrust.iter().enumerate() {
-        assert!(
-            thrust[..i].iter().all(|b| b != a),
-            "equal thrusts: {thrust:?}"
-        );
+    for (i, a) in speed.iter().enumerate() {
+        assert!(speed[..i].iter().all(|b| b != a), "equal speeds: {speed:?}");
     }
-    for a in 0..4 {
-        let by_omega: Vec<f64> = thrust.iter().skip(a).step_by(4).copied().collect();
-        assert!(by_omega.windows(2).all(|w| w[1] > w[0]), "{thrust:?}");
+    for by_omega in speed.chunks(3) {
+        assert!(by_omega.windows(2).all(|w| w[1] > w[0]), "{speed:?}");
     }
     assert!(dir.join("results.parquet").is_file());
 }
@@ -298,14 +295,13 @@ fn the_summary_of_a_recording_is_the_summary_of_its_run() {
     assert_eq!(live.steps, 120);
 }
 
-/// `undulate plot` draws the self-propelled speed (here: the thrust) against frequency, one
-/// line per amplitude, as PNG and SVG; a column that is not in the table is exit code 2.
+/// `undulate plot` draws the self-propelled speed against frequency, one line per amplitude, as PNG and SVG; a column that is not in the table is exit code 2.
 #[test]
 fn plot_draws_a_figure_of_the_table() {
     let table = local_sweep().join("results.csv");
     let tmp = tempfile::tempdir().unwrap();
     for ext in ["png", "svg"] {
-        let out = tmp.path().join(format!("thrust.{ext}"));
+        let out = tmp.path().join(format!("speed.{ext}"));
         let o = undulate(&[
             "plot",
             table.to_str().unwrap(),
@@ -314,7 +310,7 @@ fn plot_draws_a_figure_of_the_table() {
             "--x2",
             "motion.A",
             "--y",
-            "mean_thrust",
+            "self_propelled_speed",
             "--out",
             out.to_str().unwrap(),
         ]);
@@ -325,7 +321,7 @@ fn plot_draws_a_figure_of_the_table() {
             _ => {
                 let svg = String::from_utf8(bytes).unwrap();
                 assert!(svg.contains("motion.A = 0.008"), "legend missing");
-                assert!(svg.contains("mean_thrust against motion.omega"));
+                assert!(svg.contains("self_propelled_speed against motion.omega"));
             }
         }
     }
