@@ -11,6 +11,9 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+/// The chunks' zstd level (see `McapFile::create`).
+const ZSTD_LEVEL: u32 = 1;
+
 /// An MCAP file of JSON messages with JSON Schemas: written into a temporary file beside the
 /// target and renamed over it when closed, so a run that fails to start, or runs beside another
 /// on the same path, never damages a file already there.
@@ -128,8 +131,15 @@ impl McapFile {
             partial,
             failed: None,
         };
+        // zstd level 1 in the writer's own thread: on this program's messages it compresses
+        // as well as the default level 3 (ratio 2.24 against 2.28 on saithe-2d) in less than
+        // half the time (112 ms against 265 ms for 28 MB), and compression is most of the
+        // writer's work. (With zstd's worker threads, mcap's default, the level was not the
+        // one asked for: perf showed level 3's doubleFast strategy at level 1.)
         let writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            .compression_level(ZSTD_LEVEL)
+            .compression_threads(0)
             .profile("")
             .create(BufWriter::new(file))
             .map_err(|e| out.fail(e))?;
