@@ -475,4 +475,3 @@ fn tail_track(index: &[StepIndex]) -> (Vec<f64>, Vec<f64>) {
         .map(|s| (s.t, s.tail_z))
         .unzip()
 }
-

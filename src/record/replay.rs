@@ -39,7 +39,6 @@ pub fn replay(rec: &Recording, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<u6
     result
 }
 
-
 /// Hands one step to the sinks, with the topics the recording has at that step.
 fn emit(record: &StepRecord, due: &Due, sinks: &mut [Box<dyn Sink>]) -> anyhow::Result<()> {
     for s in sinks.iter_mut() {
