@@ -30,3 +30,6 @@ pub mod validate;
 
 /// A point or vector in the X-Z plane (X streamwise, Z lateral).
 pub type Vec2 = nalgebra::Vector2<f64>;
+
+/// A point or vector in 3D (Y spanwise).
+pub type Vec3 = nalgebra::Vector3<f64>;
