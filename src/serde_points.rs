@@ -33,3 +33,19 @@ pub mod vector3 {
         Ok(Vector3::new(a, b, c))
     }
 }
+
+/// `Vec<Vec3>` as `[[x, y, z], ...]`.
+pub mod points3 {
+    use super::*;
+    use crate::Vec3;
+
+    pub fn serialize<S: Serializer>(v: &[Vec3], s: S) -> Result<S::Ok, S::Error> {
+        let a: Vec<[f64; 3]> = v.iter().map(|p| [p.x, p.y, p.z]).collect();
+        a.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec3>, D::Error> {
+        let a: Vec<[f64; 3]> = Vec::deserialize(d)?;
+        Ok(a.into_iter().map(|[x, y, z]| Vec3::new(x, y, z)).collect())
+    }
+}

@@ -9,6 +9,7 @@ use crate::boundary_layer::coupling::{LayerLevel, StepGuess, ViscousCoupling};
 use crate::boundary_layer::keller::NotConverged;
 use crate::case::{Case, CaseError, FlowKind};
 use crate::flow::elongated_body::ElongatedBody;
+use crate::flow::lattice3d::model::LatticeModel;
 use crate::flow::panels::PanelModel;
 use crate::flow::{FlowModel, Impulse, RateHistory, Trial};
 use crate::free_swimming::{SwimLog, forward_velocity};
@@ -246,7 +247,7 @@ impl<M: FlowModel> Runner<M> {
         let forces = &trial.forces;
         let xs = |v: &[Vec2]| v.iter().map(|p| p.x).collect::<Vec<_>>();
         let zs = |v: &[Vec2]| v.iter().map(|p| p.y).collect::<Vec<_>>();
-        let q = 0.5 * self.speed.powi(2) * self.body.length;
+        let q = 0.5 * self.speed.powi(2) * self.body.length * self.state.model.reference_span();
         let [inertia_x, inertia_z, inertia_moment] = trial.inertia;
         let [residual_x, residual_z, residual_moment] = trial.residuals();
         let inviscid = forces.force - forces.drag;
@@ -467,6 +468,7 @@ impl Simulation {
             FlowKind::ElongatedBody => {
                 Box::new(Runner::new(case, dt, ElongatedBody::new(case, dt)?))
             }
+            FlowKind::Lattice => Box::new(Runner::new(case, dt, LatticeModel::from_case(case, dt))),
         };
         Ok(Simulation {
             case: case.clone(),

@@ -25,6 +25,12 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("eel-ebt", include_str!("builtin/eel-ebt.toml")),
     ("eel-free", include_str!("builtin/eel-free.toml")),
     ("saithe-free", include_str!("builtin/saithe-free.toml")),
+    (
+        "plate3d-steady",
+        include_str!("builtin/plate3d-steady.toml"),
+    ),
+    ("impulsive3d", include_str!("builtin/impulsive3d.toml")),
+    ("heave-ar8", include_str!("builtin/heave-ar8.toml")),
 ];
 
 /// The TOML text of the built-in case `name`.

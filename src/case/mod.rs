@@ -8,6 +8,7 @@ pub use builtin::{BUILTIN, builtin};
 use crate::beam::BeamModel;
 use crate::boundary_layer::body::BoundaryLayerSection;
 use crate::flow::kernel::{CoreModel, Kernel};
+use crate::flow::lattice3d::{Span, SpanPanelling};
 use crate::flow::panel2d::Panelling;
 use crate::kinematics::{
     Chopra, Envelope, Midline, PitchHeave, Surge, Translation, TravellingWave,
@@ -66,6 +67,9 @@ pub enum FlowKind {
     Panels,
     /// Lighthill's large-amplitude elongated-body theory (1971, eq 1.7).
     ElongatedBody,
+    /// The 3D vortex-ring lattice on the half body with images in Y = 0 (Chapter 4): the
+    /// body's N chordwise panels times `flow.n_span` strips of the half span.
+    Lattice,
 }
 
 /// The `[flow]` section.
@@ -79,6 +83,16 @@ pub struct FlowSection {
     /// m = pi rho d^2 / 4; linear between the points.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub depth: Option<DepthTable>,
+    /// The lattice's strips on the half span, N_Y (`lattice` only).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub n_span: Option<usize>,
+    /// Aspect ratio AR = span^2 / area = 2 l_Y / l of the rectangular planform (`lattice`
+    /// only).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub aspect_ratio: Option<f64>,
+    /// Spanwise panelling: `uniform` (default), `cosine` or `sine` (`lattice` only).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub panelling_y: Option<SpanPanelling>,
 }
 
 /// Depth d at arc lengths s covering [0, l].
@@ -104,14 +118,59 @@ impl FlowSection {
         Ok(t.d[k - 1] + f * (t.d[k] - t.d[k - 1]))
     }
 
+    /// The lattice's span: N_Y strips of the half span l_Y = AR l / 2.
+    pub fn span(&self, l: f64) -> Option<Span> {
+        let (n, ar) = (self.n_span?, self.aspect_ratio?);
+        let panelling = self.panelling_y.unwrap_or(SpanPanelling::Uniform);
+        Some(Span::half(n, panelling, 0.5 * ar * l))
+    }
+
+    /// The lattice's keys: required with `lattice`, refused with the other models.
+    fn validate_span(&self) -> Result<(), CaseError> {
+        if self.model != FlowKind::Lattice {
+            let given = [
+                ("flow.n_span", self.n_span.is_some()),
+                ("flow.aspect_ratio", self.aspect_ratio.is_some()),
+                ("flow.panelling_y", self.panelling_y.is_some()),
+            ];
+            return match given.iter().find(|(_, g)| *g) {
+                Some((field, _)) => Err(CaseError(format!(
+                    "{field}: only flow.model = \"lattice\" has a span"
+                ))),
+                None => Ok(()),
+            };
+        }
+        match self.n_span {
+            Some(n) if (1..=2000).contains(&n) => {}
+            Some(n) => return Err(bad("flow.n_span", n, "an integer in [1, 2000]")),
+            None => {
+                return Err(CaseError(
+                    "flow.n_span: the lattice needs the number of strips on the half span, \
+                     an integer in [1, 2000]"
+                        .into(),
+                ));
+            }
+        }
+        match self.aspect_ratio {
+            Some(ar) if ar.is_finite() && (1e-3..=1e3).contains(&ar) => Ok(()),
+            Some(ar) => Err(bad("flow.aspect_ratio", Num(ar), "in [0.001, 1000]")),
+            None => Err(CaseError(
+                "flow.aspect_ratio: the lattice needs the aspect ratio 2 l_Y / l, in \
+                 [0.001, 1000]"
+                    .into(),
+            )),
+        }
+    }
+
     fn validate(&self, l: f64) -> Result<(), CaseError> {
+        self.validate_span()?;
         let Some(t) = &self.depth else {
             return match self.model {
                 FlowKind::ElongatedBody => self.depth_at(0.0).map(|_| ()),
-                FlowKind::Panels => Ok(()),
+                FlowKind::Panels | FlowKind::Lattice => Ok(()),
             };
         };
-        if self.model == FlowKind::Panels {
+        if self.model != FlowKind::ElongatedBody {
             return Err(CaseError(
                 "flow.depth: only flow.model = \"elongated-body\" uses the section depth".into(),
             ));
@@ -919,6 +978,10 @@ impl Case {
         let matrix = match self.flow.model {
             FlowKind::Panels => 2.0 * 8.0 * n * n,
             FlowKind::ElongatedBody => 0.0,
+            FlowKind::Lattice => {
+                let rings = n * self.flow.n_span.unwrap_or(0) as f64;
+                2.0 * 8.0 * rings * rings
+            }
         };
         let layer = self.boundary_layer.as_ref().map_or(0.0, |b| {
             2.0 * 2.0 * 3.0 * 8.0 * b.stations as f64 * (b.j as f64 + 1.0)

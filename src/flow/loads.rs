@@ -69,8 +69,16 @@ pub fn suction_force(
     let at = geom.nodes[0] + x * tau;
     let v_m = kernel.velocity(at, &geom.vortices[1..], &bound[1..]);
     let v_w = wake_velocity(at);
-    let c_s = (bound[0] / (2.0 * dl0) + (v_m + v_w).dot(&tau)) * x.sqrt();
+    let c_s = leading_edge_singularity(bound[0], dl0, (v_m + v_w).dot(&tau), a);
     -PI * c_s * c_s * tau
+}
+
+/// The leading-edge singularity coefficient C_s = sqrt(a Delta l_0) (Gamma_0 / (2 Delta l_0)
+/// + (V_m + V_w) . tau) (eqs 2.75, 4.43), from the leading vortex's strength, the leading
+/// panel's length and the tangential velocity of everything else at the point a Delta l_0
+/// behind the edge.
+pub fn leading_edge_singularity(gamma_0: f64, dl_0: f64, tangential: f64, a: f64) -> f64 {
+    (gamma_0 / (2.0 * dl_0) + tangential) * (a * dl_0).sqrt()
 }
 
 #[cfg(test)]

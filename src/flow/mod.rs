@@ -6,6 +6,8 @@
 
 pub mod elongated_body;
 pub mod kernel;
+pub mod kernel3d;
+pub mod lattice3d;
 pub mod loads;
 pub mod panel2d;
 pub mod panels;
@@ -111,6 +113,12 @@ pub trait FlowModel: Serialize + DeserializeOwned {
     /// in the committed trial, and the wake); None for a model that has no flow field away
     /// from the body.
     fn induced_velocity(&self, points: &[Vec2]) -> Option<Vec<Vec2>>;
+
+    /// The span the force coefficients are taken on: 1 for the 2D models' loads per unit
+    /// span, the whole span 2 l_Y for a 3D body.
+    fn reference_span(&self) -> f64 {
+        1.0
+    }
 }
 
 /// A quantity along the body at the previous two steps, for its time derivative (the

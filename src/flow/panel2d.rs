@@ -91,11 +91,41 @@ pub struct Strengths {
     pub shed: f64,
 }
 
+/// A dense square matrix LU-factored with partial pivoting on the calling thread, for any
+/// number of solves (the 2D panels' and the 3D lattice's influence matrices).
+pub struct DenseLu {
+    lu: PartialPivLu<f64>,
+    n: usize,
+}
+
+impl DenseLu {
+    /// Factors `a` (faer on this thread only, `Par::Seq`; see [`clear_upper_vector_state`]).
+    pub fn new(a: Mat<f64>) -> Self {
+        faer::set_global_parallelism(faer::Par::Seq);
+        let n = a.nrows();
+        let lu = a.partial_piv_lu();
+        clear_upper_vector_state();
+        DenseLu { lu, n }
+    }
+
+    /// x with A x = b.
+    pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let mut x = Mat::from_fn(self.n, 1, |i, _| b[i]);
+        self.lu.solve_in_place(x.as_mut());
+        clear_upper_vector_state();
+        (0..self.n).map(|i| x[(i, 0)]).collect()
+    }
+
+    pub fn n(&self) -> usize {
+        self.n
+    }
+}
+
 /// The body-body influence matrix of eq 2.20, LU-factored (partial pivoting) once per step.
 /// A rigid translation or rotation of the body leaves it unchanged (the kernel turns with
 /// the body), so every recoil trial frame of the step reuses the factors.
 pub struct FactoredInfluence {
-    lu: PartialPivLu<f64>,
+    lu: DenseLu,
     n: usize,
 }
 
@@ -104,7 +134,7 @@ pub struct FactoredInfluence {
 /// our scalar f64 code and libm's atan2 and log among it, pays a transition penalty, 15 to 20
 /// times on this project's CPUs (`undulate bench` times the PIV sampling, all atan2 and log,
 /// at 3.1 s with the state dirty and 0.2 s clean). faer runs on the calling thread only
-/// (`Par::Seq`, set in [`FactoredInfluence::new`]) so that no rayon worker is left dirty.
+/// (`Par::Seq`, set in [`DenseLu::new`]) so that no rayon worker is left dirty.
 #[inline]
 fn clear_upper_vector_state() {
     #[cfg(target_arch = "x86_64")]
@@ -117,17 +147,12 @@ fn clear_upper_vector_state() {
 
 impl FactoredInfluence {
     pub fn new(geom: &BodyGeometry, kernel: &Kernel) -> Self {
-        faer::set_global_parallelism(faer::Par::Seq);
-        let lu = influence_matrix(geom, kernel).partial_piv_lu();
-        clear_upper_vector_state();
+        let lu = DenseLu::new(influence_matrix(geom, kernel));
         FactoredInfluence { lu, n: geom.n() }
     }
 
     fn solve(&self, b: &[f64]) -> Vec<f64> {
-        let mut x = Mat::from_fn(self.n, 1, |i, _| b[i]);
-        self.lu.solve_in_place(x.as_mut());
-        clear_upper_vector_state();
-        (0..self.n).map(|i| x[(i, 0)]).collect()
+        self.lu.solve(b)
     }
 
     /// Unsteady solve: no flow through the body (2.21) and Kelvin's theorem (2.22) for the N

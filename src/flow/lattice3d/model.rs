@@ -1,0 +1,454 @@
+//! The vortex-ring lattice as a [`FlowModel`] (Chapter 4): each trial solves the rings on the
+//! body carried by the trial frame with the factored influence matrix, sheds (in the trial
+//! only) the row of wake rings that takes the previous trailing-edge strengths, and turns the
+//! pressure jump and suction into strip loads along s_X, which the recoil, boundary layer and
+//! beam consume as they consume the 2D panels' loads.
+
+use super::loads::{Suction, pressure_jump, strip_loads, suction, suction_points};
+use super::wake::Wake3d;
+use super::{FactoredLattice, Lattice, Span, at_span, steady_wake};
+use crate::beam::PointLoad;
+use crate::body::{Body, BodyGeometry, HydroLoads};
+use crate::case::Case;
+use crate::flow::kernel::Kernel;
+use crate::flow::kernel3d::{RingLattice, Segments};
+use crate::flow::loads::side_velocities;
+use crate::flow::{FlowModel, Impulse, RateHistory, Trial, WakeState};
+use crate::kinematics::{BodySamples, Frame};
+use crate::recoil::TrialFrame;
+use crate::{Vec2, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// What a lattice run is set up with.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LatticeOptions {
+    pub kernel: Kernel,
+    pub span: Span,
+    pub speed: f64,
+    /// The steady problem: horseshoes behind the trailing edge, no shedding.
+    pub steady: bool,
+    /// Roll the wake up (eq 4.25); false freezes it in the lab where it was shed.
+    pub rollup: bool,
+    /// Whole wake rows farther than this from the trailing edge are dropped.
+    pub d_t: Option<f64>,
+    /// Suction fraction a (eq 4.43).
+    pub suction_fraction: f64,
+}
+
+/// The lattice and its state between steps: the wake, the ring-strength history (for
+/// d Gamma / dt) and the committed lattice (for the field).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LatticeModel {
+    options: LatticeOptions,
+    dt: f64,
+    wake: Wake3d,
+    history: RateHistory,
+    #[serde(with = "crate::serde_points::points3")]
+    bound_nodes: Vec<Vec3>,
+    bound: Vec<f64>,
+    n_x: usize,
+}
+
+/// What every trial of a step shares: the midline and the factored influence matrix.
+pub struct LatticeStep {
+    samples: BodySamples,
+    influence: FactoredLattice,
+}
+
+/// The lattice's part of a trial.
+#[derive(Clone, Debug)]
+pub struct LatticeTrial {
+    pub lattice: Lattice,
+    /// Ring strengths, ring (i, j) at i N_Y + j.
+    pub ring_gamma: Vec<f64>,
+    /// Pressure jump at every collocation point.
+    pub ring_dp: Vec<f64>,
+    /// V_m + V_w - V_b at every collocation point.
+    pub slip: Vec<Vec3>,
+    /// Force per unit length at each chordwise station over the whole span.
+    pub strips: Vec<Vec2>,
+    pub suction: Suction,
+}
+
+impl LatticeModel {
+    pub fn new(options: LatticeOptions, dt: f64) -> Self {
+        let n_y = options.span.n();
+        LatticeModel {
+            options,
+            dt,
+            wake: Wake3d::new(n_y),
+            history: RateHistory::default(),
+            bound_nodes: Vec::new(),
+            bound: Vec::new(),
+            n_x: 0,
+        }
+    }
+
+    /// The lattice of a validated `flow.model = "lattice"` case.
+    pub fn from_case(case: &Case, dt: f64) -> Self {
+        let span = case
+            .flow
+            .span(case.body.l)
+            .expect("a validated lattice case has flow.n_span and flow.aspect_ratio");
+        Self::new(
+            LatticeOptions {
+                kernel: case.kernel(),
+                span,
+                speed: case.speed(),
+                steady: case.is_steady(),
+                rollup: case.wake.rollup,
+                d_t: case.wake.d_t,
+                suction_fraction: case.suction_fraction(),
+            },
+            dt,
+        )
+    }
+
+    pub fn options(&self) -> &LatticeOptions {
+        &self.options
+    }
+
+    /// The trial's wake as segments: the committed rows with the row shed at this trial,
+    /// or for the steady problem the horseshoes' trailing legs (the trailing-edge rings
+    /// continued downstream).
+    fn wake_segments(&self, lat: &Lattice, gamma: Option<&[f64]>) -> Segments {
+        if self.options.steady {
+            return match gamma {
+                Some(g) => lat.steady_wake().segments(lat.te_gamma(g)),
+                None => Segments::default(),
+            };
+        }
+        self.wake.segments(lat.te_nodes())
+    }
+
+    /// Solves the lattice at the body's chordwise stations `geom`: ring strengths (4.24),
+    /// pressure jump (4.37), strip loads and suction (4.40-4.43).
+    pub fn solve(&self, geom: &BodyGeometry, influence: &FactoredLattice) -> LatticeTrial {
+        let o = &self.options;
+        let (kernel, images) = (&o.kernel, o.span.mirrored);
+        let lat = Lattice::new(geom, &o.span);
+        let shed = self.wake_segments(&lat, None);
+        let mut wake_vel = shed.velocities(kernel, &lat.colloc, images);
+        let gamma = influence.solve(&lat, &wake_vel);
+        let mut wake = shed;
+        if o.steady {
+            wake = self.wake_segments(&lat, Some(&gamma));
+            wake_vel = wake.velocities(kernel, &lat.colloc, images);
+        }
+        let bound = lat.segments(&gamma);
+        let v_m = bound.velocities(kernel, &lat.colloc, images);
+        let n_y = lat.n_y();
+        let slip: Vec<Vec3> = (0..lat.n())
+            .map(|k| v_m[k] + wake_vel[k] - lat.colloc_vel[k / n_y])
+            .collect();
+        let rate = if o.steady {
+            vec![0.0; gamma.len()]
+        } else {
+            self.history.rate(&gamma, self.dt)
+        };
+        let dp = pressure_jump(&lat, &gamma, &slip, &rate);
+        let strips = strip_loads(&lat, &dp);
+        let at = suction_points(&lat, o.suction_fraction);
+        let wake_at = wake.velocities(kernel, &at, images);
+        let suction = suction(&lat, kernel, &gamma, &bound, &wake_at, o.suction_fraction);
+        LatticeTrial {
+            lattice: lat,
+            ring_gamma: gamma,
+            ring_dp: dp,
+            slip,
+            strips,
+            suction,
+        }
+    }
+
+    /// Factors the influence matrix of the body at its chordwise stations `geom` (any frame
+    /// gives the same matrix).
+    pub fn factor(&self, geom: &BodyGeometry) -> FactoredLattice {
+        let lat = Lattice::new(geom, &self.options.span);
+        let a = if self.options.steady {
+            lat.steady_influence(&self.options.kernel)
+        } else {
+            lat.influence(&self.options.kernel)
+        };
+        FactoredLattice::new(a)
+    }
+
+    /// Accepts a solved lattice: sheds its row, rolls up (or freezes) and truncates the wake,
+    /// keeps the strengths' history. The name of a quantity that became non-finite, if any.
+    pub fn accept(&mut self, trial: &LatticeTrial) -> Result<(), &'static str> {
+        let o = &self.options;
+        let lat = &trial.lattice;
+        if !o.steady {
+            self.history.push(trial.ring_gamma.clone());
+            self.wake
+                .shed(lat.te_nodes(), lat.te_gamma(&trial.ring_gamma));
+            if o.rollup {
+                let nodes = self.wake.nodes().to_vec();
+                let from_body =
+                    lat.segments(&trial.ring_gamma)
+                        .velocities(&o.kernel, &nodes, o.span.mirrored);
+                // The committed wake: its newest row ends on the trailing edge just shed.
+                let (rows, gamma) = self.wake_committed();
+                let from_wake =
+                    rows.segments(&gamma)
+                        .velocities(&o.kernel, &nodes, o.span.mirrored);
+                let v: Vec<Vec3> = from_body
+                    .iter()
+                    .zip(&from_wake)
+                    .map(|(a, b)| a + b)
+                    .collect();
+                self.wake.advect(&v, self.dt);
+            }
+            if let Some(d) = o.d_t {
+                let te = lat.te_nodes()[0];
+                self.wake.truncate(te, d);
+            }
+            if !self
+                .wake
+                .nodes()
+                .iter()
+                .all(|p| p.iter().all(|x| x.is_finite()))
+            {
+                return Err("wake node position");
+            }
+        }
+        self.bound_nodes = lat.rings.nodes.clone();
+        self.bound = trial.ring_gamma.clone();
+        self.n_x = lat.n_x;
+        Ok(())
+    }
+
+    /// The committed wake's rings (front first), without a row for the next trial.
+    fn wake_committed(&self) -> (RingLattice, Vec<f64>) {
+        let w = self.wake.n_y() + 1;
+        let nodes = self.wake.nodes();
+        let rows = nodes.len() / w;
+        if rows < 2 {
+            return (RingLattice::default(), Vec::new());
+        }
+        let mut front_first = Vec::with_capacity(nodes.len());
+        for r in (0..rows).rev() {
+            front_first.extend_from_slice(&nodes[r * w..(r + 1) * w]);
+        }
+        let g = self.wake.gamma();
+        let n_y = self.wake.n_y();
+        let mut gamma = Vec::with_capacity(g.len());
+        for r in (0..rows - 1).rev() {
+            gamma.extend_from_slice(&g[r * n_y..(r + 1) * n_y]);
+        }
+        (
+            RingLattice {
+                rows: rows - 1,
+                cols: n_y,
+                nodes: front_first,
+            },
+            gamma,
+        )
+    }
+
+    /// Every committed vortex segment: the body's rings and the wake's.
+    fn committed_segments(&self) -> Segments {
+        if self.bound.is_empty() {
+            return Segments::default();
+        }
+        let n_y = self.options.span.n();
+        let mut s = RingLattice {
+            rows: self.n_x,
+            cols: n_y,
+            nodes: self.bound_nodes.clone(),
+        }
+        .segments(&self.bound);
+        if self.options.steady {
+            let w = n_y + 1;
+            let te = &self.bound_nodes[self.n_x * w..];
+            let ahead = self.bound_nodes[(self.n_x - 1) * w];
+            let tangent = (te[0] - ahead).normalize();
+            s.append(&steady_wake(te, tangent).segments(&self.bound[(self.n_x - 1) * n_y..]));
+        } else {
+            let (rows, gamma) = self.wake_committed();
+            s.append(&rows.segments(&gamma));
+        }
+        s
+    }
+}
+
+fn all_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
+    v.into_iter().all(|x| x.is_finite())
+}
+
+/// The vector area of a closed polygon, (1/2) sum x_k ^ x_k+1.
+fn vector_area(corners: &[Vec3]) -> Vec3 {
+    (0..corners.len())
+        .map(|k| 0.5 * corners[k].cross(&corners[(k + 1) % corners.len()]))
+        .sum()
+}
+
+/// The fluid impulse of vortex rings of strengths `gamma` (rho = 1), mirror images included
+/// with `images`: linear I = sum Gamma_k S_k, S_k the ring's vector area ((1/2) int x ^ omega),
+/// and the Y-component of the angular impulse (1/3) int x ^ (x ^ omega) about the lab origin,
+/// summed leg by leg in closed form.
+fn ring_impulse(lattice: &RingLattice, gamma: &[f64], images: bool) -> Impulse {
+    let mut linear = Vec3::zeros();
+    let mut angular = 0.0;
+    for r in 0..lattice.rows {
+        for c in 0..lattice.cols {
+            let corners = [
+                lattice.node(r, c),
+                lattice.node(r, c + 1),
+                lattice.node(r + 1, c + 1),
+                lattice.node(r + 1, c),
+            ];
+            let g = gamma[r * lattice.cols + c];
+            linear += g * vector_area(&corners);
+            for k in 0..4 {
+                let (a, b) = (corners[k], corners[(k + 1) % 4]);
+                let d = b - a;
+                // int_0^1 x ^ (x ^ d) dt along x = a + t d.
+                let leg = a * a.dot(&d) + 0.5 * d.norm_squared() * a
+                    - 0.5 * a.dot(&d) * d
+                    - a.norm_squared() * d;
+                angular += g * leg.y / 3.0;
+            }
+        }
+    }
+    // The image system doubles the X and Z parts and cancels the Y part of I; the angular
+    // impulse's Y-component doubles likewise.
+    let f = if images { 2.0 } else { 1.0 };
+    Impulse {
+        linear: f * Vec2::new(linear.x, linear.z),
+        angular: f * angular,
+        ..Default::default()
+    }
+}
+
+impl FlowModel for LatticeModel {
+    type Step = LatticeStep;
+    type Extra = LatticeTrial;
+
+    fn prepare(&self, _body: &Body, samples: BodySamples) -> LatticeStep {
+        let geom = BodyGeometry::in_frame(&samples, &Frame::swimming(self.options.speed));
+        LatticeStep {
+            influence: self.factor(&geom),
+            samples,
+        }
+    }
+
+    fn trial(&self, body: &Body, step: &LatticeStep, frame: &TrialFrame) -> Trial<LatticeTrial> {
+        let geom = BodyGeometry::in_frame(&step.samples, &frame.now);
+        let solved = self.solve(&geom, &step.influence);
+        let lat = &solved.lattice;
+        let n_y = lat.n_y();
+        // Each station's strip force acts at its quarter chord, as a 2D panel's.
+        let segments = (0..geom.n())
+            .map(|i| PointLoad {
+                point: geom.vortices[i],
+                s: body.panels.s_at(i, 0.25),
+                force: solved.strips[i] * geom.dl[i],
+            })
+            .collect();
+        // The centre strip as the boundary layer's quasi-2D section: its tangential slip and
+        // chordwise vortex strengths Gamma_i,0 - Gamma_i-1,0.
+        let centre: Vec<f64> = (0..geom.n())
+            .map(|i| {
+                let ahead = if i > 0 {
+                    solved.ring_gamma[(i - 1) * n_y]
+                } else {
+                    0.0
+                };
+                solved.ring_gamma[i * n_y] - ahead
+            })
+            .collect();
+        let slip_t: Vec<f64> = (0..geom.n())
+            .map(|i| solved.slip[i * n_y].dot(&lat.tangent[i]))
+            .collect();
+        let side_velocity = side_velocities(&geom, &slip_t, &centre);
+        let dp = (0..geom.n())
+            .map(|i| {
+                let n = lat.station_normal[i];
+                solved.strips[i].dot(&Vec2::new(n.x, n.z))
+            })
+            .collect();
+        Trial {
+            hydro: HydroLoads {
+                segments,
+                nose: solved.suction.force,
+            },
+            geom,
+            sc: body.colloc_s.clone(),
+            side_velocity,
+            dp,
+            gamma: centre,
+            model: solved,
+        }
+    }
+
+    fn not_finite(&self, trial: &Trial<LatticeTrial>) -> Option<&'static str> {
+        if !all_finite(&trial.model.ring_gamma) {
+            return Some("ring circulation");
+        }
+        (!all_finite(&trial.model.ring_dp)).then_some("pressure jump")
+    }
+
+    fn commit(
+        &mut self,
+        _step: &LatticeStep,
+        trial: &Trial<LatticeTrial>,
+    ) -> Result<(), &'static str> {
+        self.accept(&trial.model)
+    }
+
+    /// The wake's ring nodes projected on the centre plane with the strength of the ring
+    /// behind each centre-plane node (the `/wake` message of 2D carries X-Z points only).
+    fn wake(&self, trial: &Trial<LatticeTrial>) -> WakeState {
+        let lat = &trial.model.lattice;
+        let (rings, gamma) = if self.options.steady {
+            (
+                lat.steady_wake(),
+                lat.te_gamma(&trial.model.ring_gamma).to_vec(),
+            )
+        } else {
+            self.wake.lattice(lat.te_nodes())
+        };
+        WakeState {
+            pos: (0..rings.rows)
+                .map(|r| {
+                    let p = rings.node(r + 1, 0);
+                    Vec2::new(p.x, p.z)
+                })
+                .collect(),
+            gamma: (0..rings.rows).map(|r| gamma[r * rings.cols]).collect(),
+        }
+    }
+
+    fn impulse(&self, trial: &Trial<LatticeTrial>) -> Impulse {
+        let lat = &trial.model.lattice;
+        let images = self.options.span.mirrored;
+        let body = ring_impulse(&lat.rings, &trial.model.ring_gamma, images);
+        let (rings, gamma) = if self.options.steady {
+            (
+                lat.steady_wake(),
+                lat.te_gamma(&trial.model.ring_gamma).to_vec(),
+            )
+        } else {
+            self.wake.lattice(lat.te_nodes())
+        };
+        let wake = ring_impulse(&rings, &gamma, images);
+        Impulse {
+            linear: body.linear + wake.linear,
+            angular: body.angular + wake.angular,
+            ..Default::default()
+        }
+    }
+
+    fn reference_span(&self) -> f64 {
+        self.options.span.width()
+    }
+
+    /// The velocity in the centre plane Y = 0 at the X-Z points.
+    fn induced_velocity(&self, points: &[Vec2]) -> Option<Vec<Vec2>> {
+        let segs = self.committed_segments();
+        let at: Vec<Vec3> = points.iter().map(|&p| at_span(p, 0.0)).collect();
+        let v = segs.velocities(&self.options.kernel, &at, self.options.span.mirrored);
+        Some(v.iter().map(|q| Vec2::new(q.x, q.z)).collect())
+    }
+}

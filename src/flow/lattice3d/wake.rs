@@ -1,0 +1,123 @@
+//! The lattice's wake (Section 4.2.5, Fig. 4.4): rows of N_Y rings shed from the trailing
+//! edge, each taking the previous step's trailing-edge ring strengths, free (rolled up,
+//! eq 4.25) or frozen in the lab, truncated by whole rows.
+
+use crate::Vec3;
+use crate::flow::kernel3d::{RingLattice, Segments};
+use serde::{Deserialize, Serialize};
+
+/// The committed wake: node rows, oldest (farthest downstream) first, N_Y + 1 nodes each, the
+/// last one the trailing-edge rings' aft leg where it was at the last committed step; the
+/// strengths of the rings between consecutive rows; and the trailing-edge ring strengths of
+/// the last committed step, which the row shed at the next step takes.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Wake3d {
+    n_y: usize,
+    #[serde(with = "crate::serde_points::points3")]
+    nodes: Vec<Vec3>,
+    gamma: Vec<f64>,
+    te_gamma: Vec<f64>,
+}
+
+impl Wake3d {
+    pub fn new(n_y: usize) -> Self {
+        Wake3d {
+            n_y,
+            ..Default::default()
+        }
+    }
+
+    /// Number of committed node rows.
+    fn node_rows(&self) -> usize {
+        self.nodes.len() / (self.n_y + 1)
+    }
+
+    /// Number of ring rows in a trial: the committed ones and the row shed at the trial.
+    pub fn ring_rows(&self) -> usize {
+        self.node_rows()
+    }
+
+    /// The wake of a trial whose trailing-edge leg lies at `te` (front first: row 0 is the
+    /// ring row shed this step, whose front leg is `te` and whose aft leg is the last
+    /// committed trailing-edge leg; at the first step there is none), and its ring strengths.
+    pub fn lattice(&self, te: &[Vec3]) -> (RingLattice, Vec<f64>) {
+        let w = self.n_y + 1;
+        let rows = self.ring_rows();
+        if rows == 0 {
+            return (RingLattice::default(), Vec::new());
+        }
+        let mut nodes = Vec::with_capacity((rows + 1) * w);
+        nodes.extend_from_slice(te);
+        for r in (0..rows).rev() {
+            nodes.extend_from_slice(&self.nodes[r * w..(r + 1) * w]);
+        }
+        let mut gamma = Vec::with_capacity(rows * self.n_y);
+        gamma.extend_from_slice(&self.te_gamma);
+        for r in (0..rows - 1).rev() {
+            gamma.extend_from_slice(&self.gamma[r * self.n_y..(r + 1) * self.n_y]);
+        }
+        (
+            RingLattice {
+                rows,
+                cols: self.n_y,
+                nodes,
+            },
+            gamma,
+        )
+    }
+
+    /// The trial's wake as unique segments with their net strengths.
+    pub fn segments(&self, te: &[Vec3]) -> Segments {
+        let (lattice, gamma) = self.lattice(te);
+        lattice.segments(&gamma)
+    }
+
+    /// Sheds the trial's row: its front leg `te` becomes a node row and the ring between it
+    /// and the last row takes the previous trailing-edge strengths; `te_gamma` is kept for
+    /// the next step's row.
+    pub fn shed(&mut self, te: &[Vec3], te_gamma: &[f64]) {
+        if self.node_rows() > 0 {
+            self.gamma.extend_from_slice(&self.te_gamma);
+        }
+        self.nodes.extend_from_slice(te);
+        self.te_gamma = te_gamma.to_vec();
+    }
+
+    /// Every committed node, oldest row first.
+    pub fn nodes(&self) -> &[Vec3] {
+        &self.nodes
+    }
+
+    /// Moves every node by dt times its velocity (eq 4.25), the just-released trailing-edge
+    /// row included.
+    pub fn advect(&mut self, velocity: &[Vec3], dt: f64) {
+        for (p, v) in self.nodes.iter_mut().zip(velocity) {
+            *p += dt * v;
+        }
+    }
+
+    /// Drops the oldest ring rows, whole (so Kelvin's theorem still holds), while every node
+    /// of the row in front of them is farther than `d_t` from `from`.
+    pub fn truncate(&mut self, from: Vec3, d_t: f64) {
+        let w = self.n_y + 1;
+        let mut drop = 0;
+        while self.node_rows() - drop >= 2
+            && self.nodes[(drop + 1) * w..(drop + 2) * w]
+                .iter()
+                .all(|p| (p - from).norm() > d_t)
+        {
+            drop += 1;
+        }
+        self.nodes.drain(..drop * w);
+        self.gamma.drain(..drop * self.n_y);
+    }
+
+    /// Committed ring strengths, oldest row first.
+    pub fn gamma(&self) -> &[f64] {
+        &self.gamma
+    }
+
+    pub fn n_y(&self) -> usize {
+        self.n_y
+    }
+}
