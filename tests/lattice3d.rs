@@ -62,3 +62,75 @@ fn heave_ar8_thrust_matches_pterasoftware() {
         assert!(err.abs() < 0.03, "{label}: {mean} vs {reference}");
     }
 }
+
+/// A waving plate of AR 4 (Table 4.1's wave at five times its amplitude), 10 x 4 rings on the
+/// half span, free wake, the body's mass 0.065 per unit span over the whole span, recoil
+/// (R, Theta) from t = T.
+const WAVING3D_RECOIL: &str = r#"
+name = "waving3d-recoil-test"
+[body]
+N = 10
+panelling = "uniform"
+M_b = 0.26
+[motion]
+kind = "waving"
+U = 1.0
+A = 0.025
+B = 0.06
+k = 6.283185307179586
+omega = 7.853981633974483
+[time]
+steps_per_period = 20
+periods = 2
+[recoil]
+enabled = true
+t_r_over_T = 1.0
+[flow]
+model = "lattice"
+n_span = 4
+aspect_ratio = 4.0
+"#;
+
+/// Recoil on a 3D case (criteria 14 and 16): after t_r the lateral-force and moment
+/// residuals (inertia included) are below 1e-9 of the peak force every step, and a trial is
+/// pure: re-evaluating it gives identical loads and leaves the lattice's state unchanged.
+#[test]
+fn recoil_balances_the_lattice_and_trials_are_pure() {
+    let case = Case::parse(WAVING3D_RECOIL, &[]).unwrap();
+    let mut sim = Simulation::new(&case).unwrap();
+    let mut recs = Vec::new();
+    for _ in 0..sim.steps {
+        recs.push(sim.advance().unwrap());
+        if recs.len() == 30 {
+            let before = sim.model_state();
+            let a = sim.trial_loads().unwrap();
+            for _ in 0..3 {
+                sim.trial_loads().unwrap();
+            }
+            assert_eq!(a, sim.trial_loads().unwrap(), "two trials differ");
+            assert_eq!(sim.model_state(), before, "a trial changed the lattice");
+        }
+    }
+    let peak = recs
+        .iter()
+        .map(|r| r.loads.lift.abs().max(r.loads.thrust.abs()))
+        .fold(0.0, f64::max);
+    let mut worst: f64 = 0.0;
+    for r in recs.iter().filter(|r| r.recoil.active) {
+        worst = worst
+            .max(r.recoil.residual_z.abs())
+            .max(r.recoil.residual_moment.abs());
+    }
+    let active = recs.iter().filter(|r| r.recoil.active).count();
+    let theta = recs
+        .iter()
+        .map(|r| r.recoil.theta.abs())
+        .fold(0.0, f64::max);
+    println!(
+        "3D recoil: {active} steps active, largest residual {:.1e} of the peak force {peak:.3e}, |Theta| up to {theta:.2e}",
+        worst / peak
+    );
+    assert!(active >= 20);
+    assert!(theta > 0.0);
+    assert!(worst < 1e-9 * peak, "{worst} vs peak {peak}");
+}

@@ -15,6 +15,9 @@ use std::f64::consts::PI;
 /// node always sits on its own segments).
 const END_POINT: f64 = 1e-12;
 
+/// Partial sums the velocity loop keeps apart (vector lanes).
+const LANES: usize = 4;
+
 /// Target-segment pairs above which the sums over targets run in parallel.
 const PARALLEL_PAIRS: usize = 20_000;
 
@@ -171,48 +174,58 @@ impl Segments {
             let cx = r1y * r2z - r1z * r2y;
             let cy = r1z * r2x - r1x * r2z;
             let cz = r1x * r2y - r1y * r2x;
-            let c2 = cx.mul_add(cx, cy.mul_add(cy, cz * cz));
-            let r02 = r0x.mul_add(r0x, r0y.mul_add(r0y, r0z * r0z));
-            let n1 = r1x.mul_add(r1x, r1y.mul_add(r1y, r1z * r1z));
-            let n2 = r2x.mul_add(r2x, r2y.mul_add(r2y, r2z * r2z));
-            let d1 = r0x.mul_add(r1x, r0y.mul_add(r1y, r0z * r1z));
-            let d2 = r0x.mul_add(r2x, r0y.mul_add(r2y, r0z * r2z));
+            let c2 = cx * cx + cy * cy + cz * cz;
+            let r02 = r0x * r0x + r0y * r0y + r0z * r0z;
+            let n1 = r1x * r1x + r1y * r1y + r1z * r1z;
+            let n2 = r2x * r2x + r2y * r2y + r2z * r2z;
+            let d1 = r0x * r1x + r0y * r1y + r0z * r1z;
+            let d2 = r0x * r2x + r0y * r2y + r0z * r2z;
             let along = d1 / n1.sqrt() - d2 / n2.sqrt();
             let ok = n1 > eps2 * r02 && n2 > eps2 * r02;
             let coef = if ok { along * law(c2, r02) } else { 0.0 };
             [coef * cx, coef * cy, coef * cz]
         };
         let scale = 1.0 / (4.0 * PI);
+        // q at P plus R q(RP), the image's.
+        let both = |k: usize| -> [f64; 3] {
+            let q = one(k, p.x, p.y, p.z);
+            if IMAGES {
+                let r = one(k, p.x, -p.y, p.z);
+                [q[0] + r[0], q[1] - r[1], q[2] + r[2]]
+            } else {
+                q
+            }
+        };
         match normal {
             None => {
-                let (mut u, mut vy, mut w) = (0.0, 0.0, 0.0);
-                for k in 0..n {
-                    let q = one(k, p.x, p.y, p.z);
-                    let (mut qx, mut qy, mut qz) = (q[0], q[1], q[2]);
-                    if IMAGES {
-                        let r = one(k, p.x, -p.y, p.z);
-                        qx += r[0];
-                        qy -= r[1];
-                        qz += r[2];
+                // LANES independent partial sums, so that the loop vectorises; the same
+                // order every time.
+                let mut acc = [[0.0; LANES]; 3];
+                let whole = n / LANES * LANES;
+                for base in (0..whole).step_by(LANES) {
+                    for lane in 0..LANES {
+                        let k = base + lane;
+                        let q = both(k);
+                        for c in 0..3 {
+                            acc[c][lane] += g[k] * q[c];
+                        }
                     }
-                    u = g[k].mul_add(qx, u);
-                    vy = g[k].mul_add(qy, vy);
-                    w = g[k].mul_add(qz, w);
                 }
-                out[..3].copy_from_slice(&[scale * u, scale * vy, scale * w]);
+                for k in whole..n {
+                    let q = both(k);
+                    for c in 0..3 {
+                        acc[c][0] += g[k] * q[c];
+                    }
+                }
+                for c in 0..3 {
+                    out[c] = scale * acc[c].iter().sum::<f64>();
+                }
             }
             Some(nn) => {
                 let out = &mut out[..n];
-                for k in 0..n {
-                    let q = one(k, p.x, p.y, p.z);
-                    let (mut qx, mut qy, mut qz) = (q[0], q[1], q[2]);
-                    if IMAGES {
-                        let r = one(k, p.x, -p.y, p.z);
-                        qx += r[0];
-                        qy -= r[1];
-                        qz += r[2];
-                    }
-                    out[k] = scale * nn.x.mul_add(qx, nn.y.mul_add(qy, nn.z * qz));
+                for (k, o) in out.iter_mut().enumerate() {
+                    let q = both(k);
+                    *o = scale * (nn.x * q[0] + nn.y * q[1] + nn.z * q[2]);
                 }
             }
         }
