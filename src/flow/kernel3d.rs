@@ -203,22 +203,19 @@ impl Segments {
                 let mut acc = [[0.0; LANES]; 3];
                 let whole = n / LANES * LANES;
                 for base in (0..whole).step_by(LANES) {
-                    for lane in 0..LANES {
-                        let k = base + lane;
-                        let q = both(k);
-                        for c in 0..3 {
-                            acc[c][lane] += g[k] * q[c];
+                    for (lane, gk) in g[base..base + LANES].iter().enumerate() {
+                        for (a, qc) in acc.iter_mut().zip(both(base + lane)) {
+                            a[lane] += gk * qc;
                         }
                     }
                 }
-                for k in whole..n {
-                    let q = both(k);
-                    for c in 0..3 {
-                        acc[c][0] += g[k] * q[c];
+                for (k, gk) in g.iter().enumerate().skip(whole) {
+                    for (a, qc) in acc.iter_mut().zip(both(k)) {
+                        a[0] += gk * qc;
                     }
                 }
-                for c in 0..3 {
-                    out[c] = scale * acc[c].iter().sum::<f64>();
+                for (o, a) in out.iter_mut().zip(&acc) {
+                    *o = scale * a.iter().sum::<f64>();
                 }
             }
             Some(nn) => {
@@ -353,7 +350,7 @@ impl RingLattice {
         if targets.len() * unit.len() < PARALLEL_PAIRS {
             a.chunks_mut(n_cols).enumerate().for_each(&row);
         } else {
-            a.par_chunks_mut(n_cols).enumerate().for_each(&row);
+            a.par_chunks_mut(n_cols).enumerate().for_each(row);
         }
         a
     }

@@ -73,10 +73,10 @@ pub fn suction_force(
     -PI * c_s * c_s * tau
 }
 
-/// The leading-edge singularity coefficient C_s = sqrt(a Delta l_0) (Gamma_0 / (2 Delta l_0)
-/// + (V_m + V_w) . tau) (eqs 2.75, 4.43), from the leading vortex's strength, the leading
-/// panel's length and the tangential velocity of everything else at the point a Delta l_0
-/// behind the edge.
+/// The leading-edge singularity coefficient (eqs 2.75, 4.43),
+/// C_s = sqrt(a Delta l_0) (Gamma_0 / (2 Delta l_0) + (V_m + V_w) . tau), from the leading
+/// vortex's strength, the leading panel's length and the tangential velocity of everything
+/// else at the point a Delta l_0 behind the edge.
 pub fn leading_edge_singularity(gamma_0: f64, dl_0: f64, tangential: f64, a: f64) -> f64 {
     (gamma_0 / (2.0 * dl_0) + tangential) * (a * dl_0).sqrt()
 }
