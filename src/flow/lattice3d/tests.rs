@@ -94,6 +94,29 @@ fn steady_lift_slope_matches_lifting_surface_values() {
     }
 }
 
+/// The steady lift slope converges at first order (spec criterion 7): at AR 4 the change
+/// from 8 x 16 to 16 x 32 half-span rings is about twice the change from 16 x 32 to 32 x 64,
+/// and the first-order extrapolation 2 X(32 x 64) - X(16 x 32) lands within 0.1% of the
+/// spec 6.1 value 3.6123.
+#[test]
+fn steady_lift_slope_converges_at_first_order() {
+    let alpha = 1e-3;
+    let slope = |n_x: usize| {
+        let span = Span::half(2 * n_x, SpanPanelling::Sine, 2.0);
+        steady_plate(span, n_x, alpha).1 / alpha
+    };
+    let (x8, x16, x32) = (slope(8), slope(16), slope(32));
+    let ratio = (x8 - x16) / (x16 - x32);
+    let extrapolated = 2.0 * x32 - x16;
+    println!(
+        "AR 4: {x8:.5}, {x16:.5}, {x32:.5}; ratio of changes {ratio:.3}; extrapolated \
+         {extrapolated:.5} ({:+.3}% on 3.6123)",
+        100.0 * (extrapolated / 3.6123 - 1.0)
+    );
+    assert!((1.6..2.5).contains(&ratio), "{ratio}");
+    assert!((extrapolated / 3.6123 - 1.0).abs() < 1e-3, "{extrapolated}");
+}
+
 /// Signs (spec criterion 5): a nose-up plate swimming in -X carries positive rings
 /// (downwash inside them), positive lift along +n, and the impulsive start's first-step lift
 /// (the added-mass spike) is positive and larger than the steady lift.
