@@ -134,3 +134,52 @@ fn recoil_balances_the_lattice_and_trials_are_pure() {
     assert!(theta > 0.0);
     assert!(worst < 1e-9 * peak, "{worst} vs peak {peak}");
 }
+
+/// At large aspect ratio the impulsive start follows the 2D panel code (criterion 8, second
+/// part): C_L(t) / C_L(inf) of the lattice (8 chordwise, 16 sine strips on the half span,
+/// frozen wake) against the 2D code's at the same N = 8 and U dt = l / 8 (uniform panels,
+/// the vortex shed a quarter step back, frozen wake), at s = 1, 2, 5, 10, 20 half-chords,
+/// each normalised by its own steady lift. The gap at AR 40 is the finite span's (the steady
+/// lift is 2/AR lower, the starting lift hardly, Jones 1940), so it must close as 1/AR:
+/// within 3% at AR 400.
+#[test]
+fn impulsive_start_at_large_aspect_ratio_follows_2d() {
+    let flat = [
+        "body.N=8",
+        "body.panelling=\"uniform\"",
+        "time.dt=0.125",
+        "wake.rollup=false",
+    ];
+    let (cl2, _, _) = run("wagner", &flat);
+    let (steady2, _, _) = run("plate-steady", &flat[..3]);
+    let gap = |ar: f64| {
+        let lattice = [
+            format!("flow.aspect_ratio={ar:?}"),
+            "flow.n_span=16".to_string(),
+            "flow.panelling_y=\"sine\"".to_string(),
+            "wake.rollup=false".to_string(),
+        ];
+        let l: Vec<&str> = lattice.iter().map(|s| s.as_str()).collect();
+        let (cl3, _, _) = run("impulsive3d", &l);
+        let (steady3, _, _) = run("plate3d-steady", &["body.N=8", l[0], l[1]]);
+        let mut worst: f64 = 0.0;
+        for s in [1.0, 2.0, 5.0, 10.0, 20.0] {
+            let k = (s / 2.0 / 0.125) as usize - 1;
+            let (r3, r2) = (cl3[k] / steady3[0], cl2[k] / steady2[0]);
+            println!(
+                "AR {ar}, s = {s}: 3D {r3:.4}, 2D {r2:.4}: {:+.2}%",
+                100.0 * (r3 / r2 - 1.0)
+            );
+            worst = worst.max((r3 / r2 - 1.0).abs());
+        }
+        worst
+    };
+    let (g40, g400) = (gap(40.0), gap(400.0));
+    println!(
+        "largest gap: AR 40 {:.2}%, AR 400 {:.2}%",
+        100.0 * g40,
+        100.0 * g400
+    );
+    assert!(g400 < 0.03, "{g400}");
+    assert!(g400 < 0.2 * g40, "the gap closes as 1/AR: {g40} -> {g400}");
+}
