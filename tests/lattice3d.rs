@@ -183,3 +183,41 @@ fn impulsive_start_at_large_aspect_ratio_follows_2d() {
     assert!(g400 < 0.03, "{g400}");
     assert!(g400 < 0.2 * g40, "the gap closes as 1/AR: {g40} -> {g400}");
 }
+
+/// Heave at AR 40 (criterion 10, its thrust part): 16 x 16 rings on the half span (sine
+/// strips), 50 steps a period, prescribed wake; the last-period mean C_T within 2% of the
+/// spec's [proto] 0.008955 and at least 0.93 of Garrick's 0.009457; the thrust is the
+/// suction alone (the plate stays parallel to X), to 1e-12.
+#[test]
+fn heave_ar40_thrust_approaches_garrick() {
+    let overrides: Vec<String> = [
+        "body.N=16",
+        "flow.n_span=16",
+        "flow.aspect_ratio=40.0",
+        "flow.panelling_y=\"sine\"",
+        "time.steps_per_period=50",
+        "wake.rollup=false",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let case = Case::load("heave-ar8", &overrides).unwrap();
+    let mut sim = Simulation::new(&case).unwrap();
+    let (mut ct, mut worst) = (Vec::new(), 0.0f64);
+    for _ in 0..sim.steps {
+        let rec = sim.advance().unwrap();
+        worst =
+            worst.max((rec.loads.thrust - rec.loads.suction).abs() / rec.loads.suction.max(1e-300));
+        ct.push(rec.loads.ct);
+    }
+    let last = &ct[ct.len() - 50..];
+    let mean = last.iter().sum::<f64>() / 50.0;
+    println!(
+        "heave AR 40: mean C_T {mean:.6} ({:+.2}% on 0.008955, {:.3} of Garrick); thrust - suction {worst:.1e}",
+        100.0 * (mean / 0.008955 - 1.0),
+        mean / 0.009457
+    );
+    assert!((mean / 0.008955 - 1.0).abs() < 0.02, "{mean}");
+    assert!(mean / 0.009457 >= 0.93, "{mean}");
+    assert!(worst < 1e-12, "{worst}");
+}
