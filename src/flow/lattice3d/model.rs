@@ -104,10 +104,6 @@ impl LatticeModel {
         )
     }
 
-    pub fn options(&self) -> &LatticeOptions {
-        &self.options
-    }
-
     /// The trial's wake as segments: the committed rows with the row shed at this trial,
     /// or for the steady problem the horseshoes' trailing legs (the trailing-edge rings
     /// continued downstream).
@@ -188,7 +184,7 @@ impl LatticeModel {
                     lat.segments(&trial.ring_gamma)
                         .velocities(&o.kernel, &nodes, o.span.mirrored);
                 // The committed wake: its newest row ends on the trailing edge just shed.
-                let (rows, gamma) = self.wake_committed();
+                let (rows, gamma) = self.wake.lattice(None);
                 let from_wake =
                     rows.segments(&gamma)
                         .velocities(&o.kernel, &nodes, o.span.mirrored);
@@ -218,34 +214,6 @@ impl LatticeModel {
         Ok(())
     }
 
-    /// The committed wake's rings (front first), without a row for the next trial.
-    fn wake_committed(&self) -> (RingLattice, Vec<f64>) {
-        let w = self.wake.n_y() + 1;
-        let nodes = self.wake.nodes();
-        let rows = nodes.len() / w;
-        if rows < 2 {
-            return (RingLattice::default(), Vec::new());
-        }
-        let mut front_first = Vec::with_capacity(nodes.len());
-        for r in (0..rows).rev() {
-            front_first.extend_from_slice(&nodes[r * w..(r + 1) * w]);
-        }
-        let g = self.wake.gamma();
-        let n_y = self.wake.n_y();
-        let mut gamma = Vec::with_capacity(g.len());
-        for r in (0..rows - 1).rev() {
-            gamma.extend_from_slice(&g[r * n_y..(r + 1) * n_y]);
-        }
-        (
-            RingLattice {
-                rows: rows - 1,
-                cols: n_y,
-                nodes: front_first,
-            },
-            gamma,
-        )
-    }
-
     /// Every committed vortex segment: the body's rings and the wake's.
     fn committed_segments(&self) -> Segments {
         if self.bound.is_empty() {
@@ -265,7 +233,7 @@ impl LatticeModel {
             let tangent = (te[0] - ahead).normalize();
             s.append(&steady_wake(te, tangent).segments(&self.bound[(self.n_x - 1) * n_y..]));
         } else {
-            let (rows, gamma) = self.wake_committed();
+            let (rows, gamma) = self.wake.lattice(None);
             s.append(&rows.segments(&gamma));
         }
         s
@@ -407,7 +375,7 @@ impl FlowModel for LatticeModel {
                 lat.te_gamma(&trial.model.ring_gamma).to_vec(),
             )
         } else {
-            self.wake.lattice(lat.te_nodes())
+            self.wake.lattice(Some(lat.te_nodes()))
         };
         WakeState {
             pos: (0..rings.rows)
@@ -430,7 +398,7 @@ impl FlowModel for LatticeModel {
                 lat.te_gamma(&trial.model.ring_gamma).to_vec(),
             )
         } else {
-            self.wake.lattice(lat.te_nodes())
+            self.wake.lattice(Some(lat.te_nodes()))
         };
         let wake = ring_impulse(&rings, &gamma, images);
         Impulse {

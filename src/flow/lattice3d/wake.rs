@@ -32,28 +32,30 @@ impl Wake3d {
         self.nodes.len() / (self.n_y + 1)
     }
 
-    /// Number of ring rows in a trial: the committed ones and the row shed at the trial.
-    pub fn ring_rows(&self) -> usize {
-        self.node_rows()
-    }
-
-    /// The wake of a trial whose trailing-edge leg lies at `te` (front first: row 0 is the
-    /// ring row shed this step, whose front leg is `te` and whose aft leg is the last
-    /// committed trailing-edge leg; at the first step there is none), and its ring strengths.
-    pub fn lattice(&self, te: &[Vec3]) -> (RingLattice, Vec<f64>) {
+    /// The wake's rings, front first, and their strengths. With the trial's trailing-edge
+    /// leg `te`, the trial's wake: row 0 is the ring row shed at the trial, whose front leg is
+    /// `te` and whose aft leg the last committed trailing-edge leg (at the first step there is
+    /// none). Without, the committed rings only.
+    pub fn lattice(&self, te: Option<&[Vec3]>) -> (RingLattice, Vec<f64>) {
         let w = self.n_y + 1;
-        let rows = self.ring_rows();
+        let stored = self.node_rows();
+        let rows = match te {
+            Some(_) => stored,
+            None => stored.saturating_sub(1),
+        };
         if rows == 0 {
             return (RingLattice::default(), Vec::new());
         }
         let mut nodes = Vec::with_capacity((rows + 1) * w);
-        nodes.extend_from_slice(te);
-        for r in (0..rows).rev() {
+        let mut gamma = Vec::with_capacity(rows * self.n_y);
+        if let Some(te) = te {
+            nodes.extend_from_slice(te);
+            gamma.extend_from_slice(&self.te_gamma);
+        }
+        for r in (0..stored).rev() {
             nodes.extend_from_slice(&self.nodes[r * w..(r + 1) * w]);
         }
-        let mut gamma = Vec::with_capacity(rows * self.n_y);
-        gamma.extend_from_slice(&self.te_gamma);
-        for r in (0..rows - 1).rev() {
+        for r in (0..stored - 1).rev() {
             gamma.extend_from_slice(&self.gamma[r * self.n_y..(r + 1) * self.n_y]);
         }
         (
@@ -68,7 +70,7 @@ impl Wake3d {
 
     /// The trial's wake as unique segments with their net strengths.
     pub fn segments(&self, te: &[Vec3]) -> Segments {
-        let (lattice, gamma) = self.lattice(te);
+        let (lattice, gamma) = self.lattice(Some(te));
         lattice.segments(&gamma)
     }
 
@@ -83,7 +85,7 @@ impl Wake3d {
         self.te_gamma = te_gamma.to_vec();
     }
 
-    /// Every committed node, oldest row first.
+    /// Every committed node, oldest row first (the rows of [`Wake3d::lattice`] reversed).
     pub fn nodes(&self) -> &[Vec3] {
         &self.nodes
     }
@@ -110,14 +112,5 @@ impl Wake3d {
         }
         self.nodes.drain(..drop * w);
         self.gamma.drain(..drop * self.n_y);
-    }
-
-    /// Committed ring strengths, oldest row first.
-    pub fn gamma(&self) -> &[f64] {
-        &self.gamma
-    }
-
-    pub fn n_y(&self) -> usize {
-        self.n_y
     }
 }
