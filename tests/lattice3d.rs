@@ -1,0 +1,223 @@
+//! The 3D vortex-ring lattice through the runner, on its built-in cases (spec section 8,
+//! criteria 8 and 9).
+
+use undulate::case::Case;
+use undulate::sim::Simulation;
+
+/// The recorded lift and thrust coefficients of every step of a case.
+fn run(name: &str, overrides: &[&str]) -> (Vec<f64>, Vec<f64>, f64) {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let case = Case::load(name, &overrides).unwrap();
+    let mut sim = Simulation::new(&case).unwrap();
+    let start = std::time::Instant::now();
+    let (mut cl, mut ct) = (Vec::new(), Vec::new());
+    for _ in 0..sim.steps {
+        let rec = sim.advance().unwrap();
+        cl.push(rec.loads.cl);
+        ct.push(rec.loads.ct);
+    }
+    (cl, ct, start.elapsed().as_secs_f64())
+}
+
+/// `impulsive3d` (AR 4, 8 x 8 half, free wake) reaches the steady lift of the same lattice
+/// (`plate3d-steady` at the same panels) within 1% by 40 half-chords travelled (criterion 8).
+#[test]
+fn impulsive_start_reaches_the_steady_lattice_lift() {
+    let (steady, _, _) = run(
+        "plate3d-steady",
+        &["body.N=8", "flow.n_span=8", "flow.panelling_y=\"uniform\""],
+    );
+    let (cl, _, secs) = run("impulsive3d", &[]);
+    let last = *cl.last().unwrap();
+    let err = last / steady[0] - 1.0;
+    println!(
+        "impulsive3d: C_L at s = 40 {last:.5}, steady {:.5}: {:+.3}% ({secs:.2} s, {} steps)",
+        steady[0],
+        100.0 * err,
+        cl.len()
+    );
+    assert!(
+        cl[0] > steady[0],
+        "the first-step added-mass spike is positive"
+    );
+    assert!(err.abs() < 0.01, "{err}");
+}
+
+/// `heave-ar8`: last-period mean thrust coefficient within 3% of PteraSoftware 5.1.0 on the
+/// same case, free wake 0.0080174 and prescribed 0.0080180 (criterion 9).
+#[test]
+fn heave_ar8_thrust_matches_pterasoftware() {
+    for (overrides, reference, label) in [
+        (&[][..], 0.0080174, "free"),
+        (&["wake.rollup=false"][..], 0.0080180, "prescribed"),
+    ] {
+        let (_, ct, secs) = run("heave-ar8", overrides);
+        let last = &ct[ct.len() - 25..];
+        let mean = last.iter().sum::<f64>() / last.len() as f64;
+        let err = mean / reference - 1.0;
+        println!(
+            "heave-ar8 {label} wake: mean C_T {mean:.6} against {reference}: {:+.2}% ({secs:.2} s)",
+            100.0 * err
+        );
+        assert!(err.abs() < 0.03, "{label}: {mean} vs {reference}");
+    }
+}
+
+/// A waving plate of AR 4 (Table 4.1's wave at five times its amplitude), 10 x 4 rings on the
+/// half span, free wake, the body's mass 0.065 per unit span over the whole span, recoil
+/// (R, Theta) from t = T.
+const WAVING3D_RECOIL: &str = r#"
+name = "waving3d-recoil-test"
+[body]
+N = 10
+panelling = "uniform"
+M_b = 0.26
+[motion]
+kind = "waving"
+U = 1.0
+A = 0.025
+B = 0.06
+k = 6.283185307179586
+omega = 7.853981633974483
+[time]
+steps_per_period = 20
+periods = 2
+[recoil]
+enabled = true
+t_r_over_T = 1.0
+[flow]
+model = "lattice"
+n_span = 4
+aspect_ratio = 4.0
+"#;
+
+/// Recoil on a 3D case (criteria 14 and 16): after t_r the lateral-force and moment
+/// residuals (inertia included) are below 1e-9 of the peak force every step, and a trial is
+/// pure: re-evaluating it gives identical loads and leaves the lattice's state unchanged.
+#[test]
+fn recoil_balances_the_lattice_and_trials_are_pure() {
+    let case = Case::parse(WAVING3D_RECOIL, &[]).unwrap();
+    let mut sim = Simulation::new(&case).unwrap();
+    let mut recs = Vec::new();
+    for _ in 0..sim.steps {
+        recs.push(sim.advance().unwrap());
+        if recs.len() == 30 {
+            let before = sim.model_state();
+            let a = sim.trial_loads().unwrap();
+            for _ in 0..3 {
+                sim.trial_loads().unwrap();
+            }
+            assert_eq!(a, sim.trial_loads().unwrap(), "two trials differ");
+            assert_eq!(sim.model_state(), before, "a trial changed the lattice");
+        }
+    }
+    let peak = recs
+        .iter()
+        .map(|r| r.loads.lift.abs().max(r.loads.thrust.abs()))
+        .fold(0.0, f64::max);
+    let mut worst: f64 = 0.0;
+    for r in recs.iter().filter(|r| r.recoil.active) {
+        worst = worst
+            .max(r.recoil.residual_z.abs())
+            .max(r.recoil.residual_moment.abs());
+    }
+    let active = recs.iter().filter(|r| r.recoil.active).count();
+    let theta = recs
+        .iter()
+        .map(|r| r.recoil.theta.abs())
+        .fold(0.0, f64::max);
+    println!(
+        "3D recoil: {active} steps active, largest residual {:.1e} of the peak force {peak:.3e}, |Theta| up to {theta:.2e}",
+        worst / peak
+    );
+    assert!(active >= 20);
+    assert!(theta > 0.0);
+    assert!(worst < 1e-9 * peak, "{worst} vs peak {peak}");
+}
+
+/// At large aspect ratio the impulsive start follows the 2D panel code (criterion 8, second
+/// part): C_L(t) / C_L(inf) of the lattice (8 chordwise, 16 sine strips on the half span,
+/// frozen wake) against the 2D code's at the same N = 8 and U dt = l / 8 (uniform panels,
+/// the vortex shed a quarter step back, frozen wake), at s = 1, 2, 5, 10, 20 half-chords,
+/// each normalised by its own steady lift. The gap at AR 40 is the finite span's (the steady
+/// lift is 2/AR lower, the starting lift hardly, Jones 1940), so it must close as 1/AR:
+/// within 3% at AR 400.
+#[test]
+fn impulsive_start_at_large_aspect_ratio_follows_2d() {
+    let flat = [
+        "body.N=8",
+        "body.panelling=\"uniform\"",
+        "time.dt=0.125",
+        "wake.rollup=false",
+    ];
+    let (cl2, _, _) = run("wagner", &flat);
+    let (steady2, _, _) = run("plate-steady", &flat[..3]);
+    let gap = |ar: f64| {
+        let lattice = [
+            format!("flow.aspect_ratio={ar:?}"),
+            "flow.n_span=16".to_string(),
+            "flow.panelling_y=\"sine\"".to_string(),
+            "wake.rollup=false".to_string(),
+        ];
+        let l: Vec<&str> = lattice.iter().map(|s| s.as_str()).collect();
+        let (cl3, _, _) = run("impulsive3d", &l);
+        let (steady3, _, _) = run("plate3d-steady", &["body.N=8", l[0], l[1]]);
+        let mut worst: f64 = 0.0;
+        for s in [1.0, 2.0, 5.0, 10.0, 20.0] {
+            let k = (s / 2.0 / 0.125) as usize - 1;
+            let (r3, r2) = (cl3[k] / steady3[0], cl2[k] / steady2[0]);
+            println!(
+                "AR {ar}, s = {s}: 3D {r3:.4}, 2D {r2:.4}: {:+.2}%",
+                100.0 * (r3 / r2 - 1.0)
+            );
+            worst = worst.max((r3 / r2 - 1.0).abs());
+        }
+        worst
+    };
+    let (g40, g400) = (gap(40.0), gap(400.0));
+    println!(
+        "largest gap: AR 40 {:.2}%, AR 400 {:.2}%",
+        100.0 * g40,
+        100.0 * g400
+    );
+    assert!(g400 < 0.03, "{g400}");
+    assert!(g400 < 0.2 * g40, "the gap closes as 1/AR: {g40} -> {g400}");
+}
+
+/// Heave at AR 40 (criterion 10, its thrust part): 16 x 16 rings on the half span (sine
+/// strips), 50 steps a period, prescribed wake; the last-period mean C_T within 2% of the
+/// spec's [proto] 0.008955 and at least 0.93 of Garrick's 0.009457; the thrust is the
+/// suction alone (the plate stays parallel to X), to 1e-12.
+#[test]
+fn heave_ar40_thrust_approaches_garrick() {
+    let overrides: Vec<String> = [
+        "body.N=16",
+        "flow.n_span=16",
+        "flow.aspect_ratio=40.0",
+        "flow.panelling_y=\"sine\"",
+        "time.steps_per_period=50",
+        "wake.rollup=false",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let case = Case::load("heave-ar8", &overrides).unwrap();
+    let mut sim = Simulation::new(&case).unwrap();
+    let (mut ct, mut worst) = (Vec::new(), 0.0f64);
+    for _ in 0..sim.steps {
+        let rec = sim.advance().unwrap();
+        worst =
+            worst.max((rec.loads.thrust - rec.loads.suction).abs() / rec.loads.suction.max(1e-300));
+        ct.push(rec.loads.ct);
+    }
+    let last = &ct[ct.len() - 50..];
+    let mean = last.iter().sum::<f64>() / 50.0;
+    println!(
+        "heave AR 40: mean C_T {mean:.6} ({:+.2}% on 0.008955, {:.3} of Garrick); thrust - suction {worst:.1e}",
+        100.0 * (mean / 0.008955 - 1.0),
+        mean / 0.009457
+    );
+    assert!((mean / 0.008955 - 1.0).abs() < 0.02, "{mean}");
+    assert!(mean / 0.009457 >= 0.93, "{mean}");
+    assert!(worst < 1e-12, "{worst}");
+}
