@@ -72,6 +72,11 @@ impl Impulse {
     }
 }
 
+/// Whether every number is finite (the models' divergence checks).
+pub(crate) fn all_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
+    v.into_iter().all(|x| x.is_finite())
+}
+
 /// The free vorticity of a model, as recorded in `/wake`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct WakeState {

@@ -6,7 +6,7 @@ use super::kernel::Kernel;
 use super::loads::{pressure_jump, side_velocities, suction_force, tangential_slip};
 use super::panel2d::{FactoredInfluence, Strengths};
 use super::wake::Wake;
-use super::{FlowModel, Impulse, RateHistory, Trial, WakeState};
+use super::{FlowModel, Impulse, RateHistory, Trial, WakeState, all_finite};
 use crate::Vec2;
 use crate::beam::PointLoad;
 use crate::body::{Body, BodyGeometry, HydroLoads};
@@ -92,10 +92,6 @@ impl PanelModel {
             bound: Vec::new(),
         }
     }
-}
-
-fn all_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
-    v.into_iter().all(|x| x.is_finite())
 }
 
 impl FlowModel for PanelModel {

@@ -275,11 +275,11 @@ impl Recording {
         Ok(())
     }
 
-    /// Calls `f` with the topic, step number, log time and JSON bytes of every message of the
-    /// data topics (either encoding), in file order.
-    pub fn for_each_data(
+    /// Calls `f` with the topic, log time and JSON bytes of every message of the data topics
+    /// (either encoding), in file order.
+    fn for_each_json(
         &self,
-        mut f: impl FnMut(&str, u64, u64, &[u8]) -> anyhow::Result<()>,
+        mut f: impl FnMut(&str, u64, &[u8]) -> anyhow::Result<()>,
     ) -> anyhow::Result<()> {
         self.for_each(|item| match item {
             Item::Message {
@@ -288,15 +288,24 @@ impl Recording {
                 log_time,
                 data,
                 ..
-            } => {
-                let step = step_of(data).with_context(|| {
-                    format!(
-                        "a message on {topic} has no step number: not a recording of `undulate run`"
-                    )
-                })?;
-                f(topic, step, log_time, data)
-            }
+            } => f(topic, log_time, data),
             _ => Ok(()),
+        })
+    }
+
+    /// Calls `f` with the topic, step number, log time and JSON bytes of every message of the
+    /// data topics (either encoding), in file order.
+    pub fn for_each_data(
+        &self,
+        mut f: impl FnMut(&str, u64, u64, &[u8]) -> anyhow::Result<()>,
+    ) -> anyhow::Result<()> {
+        self.for_each_json(|topic, log_time, data| {
+            let step = step_of(data).with_context(|| {
+                format!(
+                    "a message on {topic} has no step number: not a recording of `undulate run`"
+                )
+            })?;
+            f(topic, step, log_time, data)
         })
     }
 
@@ -305,20 +314,11 @@ impl Recording {
         &self,
         mut f: impl FnMut(&str, u64, serde_json::Value) -> anyhow::Result<()>,
     ) -> anyhow::Result<()> {
-        self.for_each(|item| match item {
-            Item::Message {
-                topic,
-                json: true,
-                log_time,
-                data,
-                ..
-            } => {
-                let json = serde_json::from_slice(data).with_context(|| {
-                    format!("a message on {topic} at t = {} is not JSON", secs(log_time))
-                })?;
-                f(topic, log_time, json)
-            }
-            _ => Ok(()),
+        self.for_each_json(|topic, log_time, data| {
+            let json = serde_json::from_slice(data).with_context(|| {
+                format!("a message on {topic} at t = {} is not JSON", secs(log_time))
+            })?;
+            f(topic, log_time, json)
         })
     }
 

@@ -180,17 +180,8 @@ impl Lattice {
 
     /// The influence matrix of the bound rings (eq 4.23), images included on the half body.
     pub fn influence(&self, kernel: &Kernel) -> Mat<f64> {
-        let n = self.n();
-        let columns: Vec<usize> = (0..n).collect();
-        let a = self.rings.influence(
-            kernel,
-            &self.colloc,
-            &self.normal,
-            &columns,
-            n,
-            self.span.mirrored,
-        );
-        Mat::from_fn(n, n, |i, j| a[i * n + j])
+        let columns: Vec<usize> = (0..self.n()).collect();
+        self.matrix(kernel, &self.rings, &columns)
     }
 
     /// The steady problem's influence matrix: each trailing-edge ring continued by a wake
@@ -208,11 +199,18 @@ impl Lattice {
         let columns: Vec<usize> = (0..n + n_y)
             .map(|k| if k < n { k } else { k - n_y })
             .collect();
+        self.matrix(kernel, &lattice, &columns)
+    }
+
+    /// The normal velocities at the collocation points of `lattice`'s rings, ring r adding
+    /// into column `columns[r]` (eq 4.23), as an N x N matrix.
+    fn matrix(&self, kernel: &Kernel, lattice: &RingLattice, columns: &[usize]) -> Mat<f64> {
+        let n = self.n();
         let a = lattice.influence(
             kernel,
             &self.colloc,
             &self.normal,
-            &columns,
+            columns,
             n,
             self.span.mirrored,
         );

@@ -13,7 +13,7 @@ use crate::case::Case;
 use crate::flow::kernel::Kernel;
 use crate::flow::kernel3d::{RingLattice, Segments};
 use crate::flow::loads::side_velocities;
-use crate::flow::{FlowModel, Impulse, RateHistory, Trial, WakeState};
+use crate::flow::{FlowModel, Impulse, RateHistory, Trial, WakeState, all_finite};
 use crate::kinematics::{BodySamples, Frame};
 use crate::recoil::TrialFrame;
 use crate::{Vec2, Vec3};
@@ -199,12 +199,7 @@ impl LatticeModel {
                 let te = lat.te_nodes()[0];
                 self.wake.truncate(te, d);
             }
-            if !self
-                .wake
-                .nodes()
-                .iter()
-                .all(|p| p.iter().all(|x| x.is_finite()))
-            {
+            if !all_finite(self.wake.nodes().iter().flat_map(|p| p.iter())) {
                 return Err("wake node position");
             }
         }
@@ -238,10 +233,6 @@ impl LatticeModel {
         }
         s
     }
-}
-
-fn all_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
-    v.into_iter().all(|x| x.is_finite())
 }
 
 /// The vector area of a closed polygon, (1/2) sum x_k ^ x_k+1.
