@@ -80,22 +80,39 @@ impl Body {
     }
 }
 
+/// The vector turned a quarter anticlockwise in the X-Z plane, (x, z) -> (-z, x).
+fn quarter_turn(v: Vec2) -> Vec2 {
+    Vec2::new(-v.y, v.x)
+}
+
 /// Y-component of the 2D cross product r ^ F in the X-Z plane (eq 3.9).
 pub fn wedge(r: Vec2, f: Vec2) -> f64 {
     r.y * f.x - r.x * f.y
 }
 
 /// The body at one instant: straight segments between the nodes, a point at each quarter
-/// chord (the lumped vortex of the panel method, where segment loads act) and at each
-/// three-quarter chord (the collocation point, Section 2.2).
+/// chord (the lumped vortex of the panel method) and at each three-quarter chord (the
+/// collocation point, Section 2.2).
 #[derive(Clone, Debug)]
 pub struct BodyGeometry {
     pub nodes: Vec<Vec2>,
     pub vortices: Vec<Vec2>,
     pub colloc: Vec<Vec2>,
+    /// Unit tangent of each chord.
     pub tangent: Vec<Vec2>,
     /// Unit normal, the tangent turned a quarter anticlockwise (+Z for a plate along +X).
     pub normal: Vec<Vec2>,
+    /// The midline's unit tangent and normal at each collocation point: those of the second
+    /// half-chord, segment midpoint to node j + 1, which a parabola through the node, the
+    /// midpoint and the next node has exactly at the three-quarter point. The chord's own
+    /// direction is the midline's at the panel's midpoint, an O(Delta l kappa) error at the
+    /// collocation point that made the pressure thrust of a curved body converge at first
+    /// order (issue 16).
+    pub colloc_tangent: Vec<Vec2>,
+    pub colloc_normal: Vec<Vec2>,
+    /// The midline's unit normal at each vortex point, the first half-chord's (node j to the
+    /// segment midpoint).
+    pub vortex_normal: Vec<Vec2>,
     /// Segment lengths (Delta l)_j.
     pub dl: Vec<f64>,
     /// Body velocity at the collocation points.
@@ -139,6 +156,9 @@ impl BodyGeometry {
             colloc: Vec::with_capacity(n),
             tangent: Vec::with_capacity(n),
             normal: Vec::with_capacity(n),
+            colloc_tangent: Vec::with_capacity(n),
+            colloc_normal: Vec::with_capacity(n),
+            vortex_normal: Vec::with_capacity(n),
             dl: Vec::with_capacity(n),
             colloc_vel: lab[n + 1..=2 * n].iter().map(|p| p.vel).collect(),
             midpoints: lab[2 * n + 1..].to_vec(),
@@ -153,7 +173,12 @@ impl BodyGeometry {
             g.vortices.push(a + 0.25 * chord);
             g.colloc.push(a + 0.75 * chord);
             g.tangent.push(tau);
-            g.normal.push(Vec2::new(-tau.y, tau.x));
+            g.normal.push(quarter_turn(tau));
+            let mid = g.midpoints[j].pos;
+            let second_half = (b - mid).normalize();
+            g.colloc_tangent.push(second_half);
+            g.colloc_normal.push(quarter_turn(second_half));
+            g.vortex_normal.push(quarter_turn((mid - a).normalize()));
             g.dl.push(len);
         }
         g
@@ -177,11 +202,12 @@ pub struct Friction {
     pub couple: Vec<f64>,
 }
 
-/// What a flow model says acts on the body: one hydrodynamic point load per segment, and a
-/// point load exactly at the nose (the leading-edge suction).
+/// What a flow model says acts on the body: the hydrodynamic point loads on each segment
+/// (one or more, the first where the skin friction is added), and a point load exactly at
+/// the nose (the leading-edge suction).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct HydroLoads {
-    pub segments: Vec<PointLoad>,
+    pub segments: Vec<Vec<PointLoad>>,
     pub nose: Vec2,
 }
 
@@ -207,25 +233,21 @@ pub struct BodyLoads {
     /// The load exactly at the nose (the suction).
     pub nose: Vec2,
     pub friction: Option<Friction>,
-    /// Point of action and arc length of each segment's load; with friction folded in.
-    pub segments: Vec<PointLoad>,
+    /// Point of action and arc length of each segment's loads; the friction folded into the
+    /// first.
+    pub segments: Vec<Vec<PointLoad>>,
 }
 
 impl BodyLoads {
-    /// The model's loads with the skin friction along each segment's tangent.
+    /// The model's loads with the skin friction along each segment's tangent, at the point
+    /// of its first load.
     pub fn new(hydro: &HydroLoads, friction: Option<Friction>, geom: &BodyGeometry) -> Self {
-        let segments = hydro
-            .segments
-            .iter()
-            .enumerate()
-            .map(|(j, p)| {
-                let drag = friction.as_ref().map_or(0.0, |f| f.drag[j]);
-                PointLoad {
-                    force: p.force + drag * geom.tangent[j],
-                    ..*p
-                }
-            })
-            .collect();
+        let mut segments = hydro.segments.clone();
+        if let Some(f) = &friction {
+            for (j, loads) in segments.iter_mut().enumerate() {
+                loads[0].force += f.drag[j] * geom.tangent[j];
+            }
+        }
         BodyLoads {
             nose: hydro.nose,
             friction,
@@ -243,7 +265,7 @@ impl BodyLoads {
             drag: Vec2::zeros(),
             moment: wedge(geom.nodes[0] - origin, nose),
         };
-        for p in &self.segments {
+        for p in self.segments.iter().flatten() {
             f.force += p.force;
             f.moment += wedge(p.point - origin, p.force);
         }
@@ -272,6 +294,7 @@ impl BodyLoads {
             .segments
             .iter()
             .enumerate()
+            .flat_map(|(j, loads)| loads.iter().map(move |p| (j, p)))
             .map(|(j, p)| p.force.dot(&velocity(j, p.s)))
             .sum::<f64>()
             + self.nose.dot(&(geom.node_motion[0].vel - swimming))
@@ -292,16 +315,15 @@ impl BodyLoads {
             nose: self.nose,
             ..Default::default()
         };
-        for (j, &load) in self.segments.iter().enumerate() {
+        for (j, loads) in self.segments.iter().enumerate() {
             let mid = geom.midpoints[j];
-            out.loads.push(vec![
-                load,
-                PointLoad {
-                    point: mid.pos,
-                    s: body.panels.s_at(j, 0.5),
-                    force: -body.segment_mass[j] * mid.acc,
-                },
-            ]);
+            let mut on_segment = loads.clone();
+            on_segment.push(PointLoad {
+                point: mid.pos,
+                s: body.panels.s_at(j, 0.5),
+                force: -body.segment_mass[j] * mid.acc,
+            });
+            out.loads.push(on_segment);
             // m_b dH_2/dt in the sense of `wedge` is minus the anticlockwise spin.
             let spin = -body.section_spin(geom, j);
             out.spin.push(spin);

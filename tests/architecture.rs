@@ -21,18 +21,10 @@ use undulate::sim::Simulation;
 /// bytes in step order, as tests/golden/builtin-digests.json holds them.
 type Digests = BTreeMap<String, (u64, String)>;
 
-/// Fields added to a topic after the golden digests were taken: serde writes them last, so
-/// cutting the message from the first of them gives the bytes the older code wrote.
-const ADDED_SINCE_GOLDEN: &[(&str, &str)] = &[("/loads", "thrust_impulse")];
+const GOLDEN: &str = "tests/golden/builtin-digests.json";
 
-fn as_in_golden(topic: &str, data: Vec<u8>) -> Vec<u8> {
-    let Some((_, field)) = ADDED_SINCE_GOLDEN.iter().find(|(t, _)| *t == topic) else {
-        return data;
-    };
-    let key = format!(",\"{field}\":");
-    let text = String::from_utf8(data).unwrap();
-    let at = text.find(&key).expect("the added field is written");
-    format!("{}}}", &text[..at]).into_bytes()
+fn golden() -> BTreeMap<String, Digests> {
+    serde_json::from_str(include_str!("golden/builtin-digests.json")).unwrap()
 }
 
 fn digests_of_run(case: &Case) -> Digests {
@@ -44,7 +36,7 @@ fn digests_of_run(case: &Case) -> Digests {
             if let Some(data) = rec.json(t.id) {
                 let (n, h) = hashers.entry(t.topic).or_insert((0, Sha256::new()));
                 *n += 1;
-                h.update(as_in_golden(t.topic, data.unwrap()));
+                h.update(data.unwrap());
             }
         }
     }
@@ -59,12 +51,12 @@ fn digests_of_run(case: &Case) -> Digests {
         .collect()
 }
 
-/// Every built-in case of the code before the flow-model split gives, topic by topic, the
-/// same bytes (digests recorded from that commit's recordings; new cases are additions).
+/// Every built-in case of the golden file gives, topic by topic, the same bytes as when the
+/// digests were taken: first from the code before the flow-model split (issue 10), retaken
+/// when issue 16 changed the panel method's force evaluation and shedding on purpose.
 #[test]
 fn builtin_cases_reproduce_the_recorded_digests() {
-    let golden: BTreeMap<String, Digests> =
-        serde_json::from_str(include_str!("golden/builtin-digests.json")).unwrap();
+    let golden = golden();
     let mut checked = 0;
     for (name, _) in BUILTIN {
         let Some(expect) = golden.get(*name) else {
@@ -79,6 +71,24 @@ fn builtin_cases_reproduce_the_recorded_digests() {
         checked += 1;
     }
     assert_eq!(checked, golden.len(), "a golden case is no longer built in");
+}
+
+/// Retakes the golden digests of the same cases from this code, after a change meant to
+/// change recorded numbers (say so in the commit): `cargo test --release --features hdf5
+/// --test architecture -- --ignored retake_golden_digests`.
+#[test]
+#[ignore = "writes tests/golden/builtin-digests.json; run by hand after an intended change"]
+fn retake_golden_digests() {
+    let retaken: BTreeMap<String, Digests> = golden()
+        .into_keys()
+        .map(|name| {
+            let case = Case::load(&name, &[]).unwrap();
+            let digests = digests_of_run(&case);
+            (name, digests)
+        })
+        .collect();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(GOLDEN);
+    std::fs::write(path, serde_json::to_string_pretty(&retaken).unwrap() + "\n").unwrap();
 }
 
 /// A trial changes nothing: two evaluations give identical loads, and the model's whole

@@ -167,7 +167,7 @@ impl FlowModel for ElongatedBody {
         let flux_moment = wedge(geom.nodes[n], flux[n]) - wedge(geom.nodes[0], flux[0]);
         Trial {
             hydro: HydroLoads {
-                segments,
+                segments: segments.into_iter().map(|p| vec![p]).collect(),
                 nose: Vec2::zeros(),
             },
             sc,

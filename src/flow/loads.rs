@@ -27,20 +27,20 @@ pub fn tangential_slip(
 ) -> Vec<f64> {
     let v_m = bound_velocity_except_own(geom, kernel, bound);
     (0..geom.n())
-        .map(|j| (v_m[j] + wake_velocity[j] - geom.colloc_vel[j]).dot(&geom.tangent[j]))
+        .map(|j| (v_m[j] + wake_velocity[j] - geom.colloc_vel[j]).dot(&geom.colloc_tangent[j]))
         .collect()
 }
 
-/// Pressure jump dp = P(lower) - P(upper) at each collocation point (eq 2.47), from the
-/// tangential slip and d/dt of the running sum of Gamma.
+/// Pressure jump dp = P(lower) - P(upper) of each panel (eq 2.47), from the tangential slip
+/// and d/dt of the potential jump at the panel's midpoint.
 pub fn pressure_jump(
     geom: &BodyGeometry,
     slip: &[f64],
     bound: &[f64],
-    running_sum_rate: &[f64],
+    potential_jump_rate: &[f64],
 ) -> Vec<f64> {
     (0..geom.n())
-        .map(|j| slip[j] * bound[j] / geom.dl[j] + running_sum_rate[j])
+        .map(|j| slip[j] * bound[j] / geom.dl[j] + potential_jump_rate[j])
         .collect()
 }
 

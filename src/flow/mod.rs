@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug)]
 pub struct Trial<X> {
     pub geom: BodyGeometry,
-    /// One load per segment and the nose load, before skin friction.
+    /// The loads on each segment and the nose load, before skin friction.
     pub hydro: HydroLoads,
     /// Arc lengths of the model's distribution along the body (the panels' collocation
     /// points), where `side_velocity`, `dp` and `gamma` are given.
@@ -54,7 +54,8 @@ pub struct Impulse {
     pub linear: Vec2,
     pub angular: f64,
     /// Force and moment (about the lab origin) that enter the body with momentum convected
-    /// out of the fluid's control volume; zero for vortex models.
+    /// out of the fluid's control volume, or (a vortex model's held wake) minus the force that
+    /// holds the free vortices in place; zero for a free vortex wake.
     pub flux: Vec2,
     pub flux_moment: f64,
 }

@@ -69,19 +69,19 @@ impl Panels {
 }
 
 /// Influence coefficients A_ij: normal velocity at collocation point i induced by a unit
-/// vortex at bound vortex j (eq 2.20).
+/// vortex at bound vortex j (eq 2.20), along the midline's normal there.
 pub fn influence_matrix(geom: &BodyGeometry, kernel: &Kernel) -> Mat<f64> {
     Mat::from_fn(geom.n(), geom.n(), |i, j| {
         kernel
             .unit_velocity(geom.colloc[i], geom.vortices[j])
-            .dot(&geom.normal[i])
+            .dot(&geom.colloc_normal[i])
     })
 }
 
 /// Right-hand side (V_b - V_w) . n at the collocation points (eq 2.21).
 pub fn normal_flow(geom: &BodyGeometry, wake_velocity: &[Vec2]) -> Vec<f64> {
     (0..geom.n())
-        .map(|i| (geom.colloc_vel[i] - wake_velocity[i]).dot(&geom.normal[i]))
+        .map(|i| (geom.colloc_vel[i] - wake_velocity[i]).dot(&geom.colloc_normal[i]))
         .collect()
 }
 /// Bound vortex strengths and the strength of the vortex shed this step.
@@ -173,7 +173,7 @@ impl FactoredInfluence {
             .map(|i| {
                 kernel
                     .unit_velocity(geom.colloc[i], shed_at)
-                    .dot(&geom.normal[i])
+                    .dot(&geom.colloc_normal[i])
             })
             .collect();
         let y = self.solve(&shed_column);
@@ -269,7 +269,7 @@ mod tests {
             (true, true) => a[(i, j)],
             (true, false) => KERNEL
                 .unit_velocity(geom.colloc[i], shed_at)
-                .dot(&geom.normal[i]),
+                .dot(&geom.colloc_normal[i]),
             (false, _) => 1.0,
         });
         let mut x = Mat::from_fn(n + 1, 1, |i, _| if i < n { rhs[i] } else { 0.05 });

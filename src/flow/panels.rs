@@ -1,6 +1,14 @@
 //! The 2D lumped-vortex panel method as a [`FlowModel`] (Sections 2.2-2.8): bound vortices at
 //! the quarter chords, Kelvin's condition, the vortex shed a fraction k back along the
 //! trailing-edge path, pressure jump (2.47), leading-edge suction (2.74) and the free wake.
+//!
+//! Three changes to the thesis' scheme make the pressure thrust converge (issue 16; the
+//! measurements are in its note): the boundary condition takes the midline's normal at the
+//! collocation point ([`BodyGeometry::colloc_normal`]); each panel's unsteady load is
+//! d/dt of the potential jump at its midpoint, S_j - Gamma_j / 4, acting there, and its
+//! convective load acts at the vortex point along the midline's normal there; and the shed
+//! vortex, solved for a fraction k back along the trailing-edge path, is kept at half the
+//! step, the centroid of the sheet it stands for.
 
 use super::kernel::Kernel;
 use super::loads::{pressure_jump, side_velocities, suction_force, tangential_slip};
@@ -15,20 +23,28 @@ use crate::kinematics::{BodySamples, Frame, PointMotion};
 use crate::recoil::TrialFrame;
 use serde::{Deserialize, Serialize};
 
-fn running_sum(gamma: &[f64]) -> Vec<f64> {
+/// The potential jump at each panel's midpoint: the running sum of Gamma to the panel
+/// (the jump at its collocation point) less a quarter of its own vortex (eq 2.47's S_j,
+/// moved to the midpoint so that Delta l_j dS/dt is the midpoint rule on the panel).
+fn midpoint_potential_jump(gamma: &[f64]) -> Vec<f64> {
     gamma
         .iter()
         .scan(0.0, |acc, g| {
             *acc += g;
-            Some(*acc)
+            Some(*acc - 0.25 * g)
         })
         .collect()
 }
 
+/// Where the shed vortex is kept, as a fraction of the step back along the trailing-edge
+/// path: the centroid of the sheet it lumps.
+const KEPT: f64 = 0.5;
+
 /// Wake options of the case (Section 2.7).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct WakeOptions {
-    /// Fraction of the step back along the trailing-edge path where the vortex is shed.
+    /// Fraction of the step back along the trailing-edge path where the shed vortex stands
+    /// in the solve (it is kept at [`KEPT`]).
     k: f64,
     rollup: bool,
     d_a: Option<f64>,
@@ -55,23 +71,36 @@ pub struct PanelModel {
 }
 
 /// What every trial frame of a step shares: the midline, the factored influence matrix and
-/// the trailing edge (body frame) at the shedding time t - k dt.
+/// the trailing edge (body frame) at the shedding time t - k dt and where the shed vortex is
+/// kept, t - dt / 2.
 pub struct PanelStep {
     samples: BodySamples,
     influence: FactoredInfluence,
     t_shed: f64,
     shed_edge: PointMotion,
+    kept_edge: PointMotion,
 }
 
 /// The panel method's part of a trial.
 #[derive(Clone, Debug)]
 pub struct PanelTrial {
     strengths: Strengths,
+    /// Where the shed vortex stood in the solve, and where it is kept.
     shed_at: Vec2,
-    running_sums: Vec<f64>,
+    kept_at: Vec2,
+    potential_jump: Vec<f64>,
 }
 
 impl PanelModel {
+    /// The committed wake with the trial's shed vortex where it is kept.
+    fn wake_with_kept(&self, trial: &PanelTrial) -> Wake {
+        let mut w = self.wake.clone();
+        if !self.steady {
+            w.shed(trial.kept_at, trial.strengths.shed);
+        }
+        w
+    }
+
     pub fn new(case: &Case, dt: f64) -> Self {
         PanelModel {
             kernel: case.kernel(),
@@ -107,6 +136,7 @@ impl FlowModel for PanelModel {
         let t_shed = samples.t - self.wake_options.k * self.dt;
         PanelStep {
             shed_edge: body.midline.h(body.length, t_shed),
+            kept_edge: body.midline.h(body.length, samples.t - KEPT * self.dt),
             samples,
             influence,
             t_shed,
@@ -119,20 +149,28 @@ impl FlowModel for PanelModel {
         let (samples, influence) = (&step.samples, &step.influence);
         let geom = BodyGeometry::in_frame(samples, &frame.now);
         let mut wake_vel = self.wake.velocities(&self.kernel, &geom.colloc);
-        let (strengths, shed_at, running_sums, rate) = if self.steady {
+        let (strengths, shed_at, kept_at, potential_jump, rate) = if self.steady {
             let s = influence.solve_steady(&geom);
-            (s, Vec2::zeros(), Vec::new(), vec![0.0; geom.n()])
+            (
+                s,
+                Vec2::zeros(),
+                Vec2::zeros(),
+                Vec::new(),
+                vec![0.0; geom.n()],
+            )
         } else {
             let shed_frame = frame.before(self.wake_options.k);
             let shed_at = shed_frame.apply(step.t_shed, step.shed_edge).pos;
+            let t_kept = samples.t - KEPT * self.dt;
+            let kept_at = frame.before(KEPT).apply(t_kept, step.kept_edge).pos;
             let s =
                 influence.solve_unsteady(&geom, &self.kernel, &wake_vel, shed_at, self.bound_total);
             for (v, &c) in wake_vel.iter_mut().zip(&geom.colloc) {
                 *v += s.shed * self.kernel.unit_velocity(c, shed_at);
             }
-            let sums = running_sum(&s.bound);
-            let rate = self.history.rate(&sums, self.dt);
-            (s, shed_at, sums, rate)
+            let jump = midpoint_potential_jump(&s.bound);
+            let rate = self.history.rate(&jump, self.dt);
+            (s, shed_at, kept_at, jump, rate)
         };
         let slip = tangential_slip(&geom, &self.kernel, &strengths.bound, &wake_vel);
         let dp = pressure_jump(&geom, &slip, &strengths.bound, &rate);
@@ -149,13 +187,24 @@ impl FlowModel for PanelModel {
             wake_at,
             self.suction_fraction,
         );
-        // Each panel's pressure force dp_j Delta l_j n_j acts at its vortex point, its centre
-        // of pressure (Section 2.2).
+        // Each panel's pressure force in two parts (eq 2.47): the convective Gamma_j slip_j at
+        // the vortex point along the midline's normal there, and the unsteady Delta l_j dS/dt
+        // at the panel's midpoint along the chord's normal.
         let segments = (0..geom.n())
-            .map(|j| PointLoad {
-                point: geom.vortices[j],
-                s: body.panels.s_at(j, 0.25),
-                force: dp[j] * geom.dl[j] * geom.normal[j],
+            .map(|j| {
+                let (a, b) = (geom.nodes[j], geom.nodes[j + 1]);
+                vec![
+                    PointLoad {
+                        point: geom.vortices[j],
+                        s: body.panels.s_at(j, 0.25),
+                        force: slip[j] * strengths.bound[j] * geom.vortex_normal[j],
+                    },
+                    PointLoad {
+                        point: 0.5 * (a + b),
+                        s: body.panels.s_at(j, 0.5),
+                        force: rate[j] * geom.dl[j] * geom.normal[j],
+                    },
+                ]
             })
             .collect();
         Trial {
@@ -171,7 +220,8 @@ impl FlowModel for PanelModel {
             model: PanelTrial {
                 strengths,
                 shed_at,
-                running_sums,
+                kept_at,
+                potential_jump,
             },
         }
     }
@@ -186,8 +236,8 @@ impl FlowModel for PanelModel {
     fn commit(&mut self, _step: &PanelStep, trial: &Trial<PanelTrial>) -> Result<(), &'static str> {
         let p = &trial.model;
         if !self.steady {
-            self.wake.shed(p.shed_at, p.strengths.shed);
-            self.history.push(p.running_sums.clone());
+            self.wake.shed(p.kept_at, p.strengths.shed);
+            self.history.push(p.potential_jump.clone());
         }
         let geom = &trial.geom;
         if self.wake_options.rollup {
@@ -210,6 +260,8 @@ impl FlowModel for PanelModel {
         Ok(())
     }
 
+    /// The wake as the step's solve saw it: the shed vortex where it stood, a fraction k of
+    /// the step behind the trailing edge (the recorded flow meets the boundary condition).
     fn wake(&self, trial: &Trial<PanelTrial>) -> WakeState {
         let mut w = WakeState {
             pos: self.wake.pos.clone(),
@@ -222,18 +274,35 @@ impl FlowModel for PanelModel {
         w
     }
 
+    /// Bound and free vorticity, the shed vortex where it is kept (so that the move from
+    /// where it stood in the solve adds no impulse of its own). A held (frozen) wake's
+    /// vortices do not move with the flow, so the force that holds them, the sum of
+    /// Gamma_k J(u_k) (u_k the local velocity at wake vortex k, J the quarter turn), is not
+    /// the body's: the impulse carries minus it and its moment as its `flux` (issue 16).
     fn impulse(&self, trial: &Trial<PanelTrial>) -> Impulse {
-        let p = &trial.model;
-        let parts = [
+        let wake = self.wake_with_kept(&trial.model);
+        let (bound, free) = (
             Impulse::of_vortices(&trial.geom.vortices, &trial.gamma),
-            Impulse::of_vortices(&self.wake.pos, &self.wake.gamma),
-            Impulse::of_vortices(&[p.shed_at], &[p.strengths.shed]),
-        ];
-        parts.iter().fold(Impulse::default(), |acc, i| Impulse {
-            linear: acc.linear + i.linear,
-            angular: acc.angular + i.angular,
-            ..acc
-        })
+            Impulse::of_vortices(&wake.pos, &wake.gamma),
+        );
+        let mut impulse = Impulse {
+            linear: bound.linear + free.linear,
+            angular: bound.angular + free.angular,
+            ..Impulse::default()
+        };
+        if !self.wake_options.rollup {
+            // Point vortices act on each other equal and opposite, along no line joining
+            // them: the wake's force on itself and its moment vanish, and the body's on the
+            // wake are minus the wake's on the bound vortices. So the wake's velocity at
+            // the N bound vortices gives the holding force, not a wake-wake sum.
+            let bound_at = &trial.geom.vortices;
+            let u = wake.velocities(&self.kernel, bound_at);
+            for ((y, u), &g) in bound_at.iter().zip(u).zip(&trial.gamma) {
+                impulse.flux += g * Vec2::new(-u.y, u.x);
+                impulse.flux_moment -= g * y.dot(&u);
+            }
+        }
+        impulse
     }
 
     fn induced_velocity(&self, points: &[Vec2]) -> Option<Vec<Vec2>> {

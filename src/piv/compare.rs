@@ -66,6 +66,9 @@ pub struct Vortex {
     /// peak (dropouts on the contour interpolated along it; the Gamma2 region's circulation
     /// where the square leaves the grid).
     pub gamma: f64,
+    /// Whether `gamma` is the contour circulation (false: the square left the grid, and
+    /// `gamma` is the Gamma2 region's).
+    pub contour: bool,
     /// Sum of omega dA over the Gamma2 > 2/pi region (Graftieaux et al.), same sign: smaller,
     /// the region being the rotation-dominated core only.
     pub gamma_core: f64,
@@ -437,6 +440,7 @@ pub fn compare_with(
                     z: s.y,
                     // Counter-clockwise in the comparison frame's handedness -> clockwise in the simulation's.
                     gamma: -map.handedness() * contour.unwrap_or(r.centre.gamma),
+                    contour: contour.is_some(),
                     gamma_core: -map.handedness() * r.centre.gamma,
                     core_radius: r.core_radius,
                     peak_omega: r.peak_omega,
@@ -462,11 +466,21 @@ pub fn compare_with(
             })
             .collect()
     };
-    let matching = vortices::match_vortices(
+    let mut matching = vortices::match_vortices(
         &centres(&vortices_measured),
         &centres(&vortices_simulated),
         settings.match_d,
     );
+    // Like with like: the cores' circulations where either vortex has no contour.
+    for p in &mut matching.pairs {
+        let (e, s) = (
+            &vortices_measured[p.measured],
+            &vortices_simulated[p.simulated],
+        );
+        if !(e.contour && s.contour) {
+            p.gamma_ratio = s.gamma_core / e.gamma_core;
+        }
+    }
     let wake = wake_scalars(&vortices_simulated, snap, frame);
     Ok(Comparison {
         step: snap.step,

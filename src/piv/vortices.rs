@@ -308,7 +308,8 @@ fn summarise(points: &[Centre], members: Vec<usize>) -> Cluster {
     }
 }
 
-/// One matched pair: indices, distance Δr and Γ_s/Γ_e (spec 4.3).
+/// One matched pair: indices, distance Δr and Γ_s/Γ_e (spec 4.3; in `piv compare` the
+/// contour circulations, or the cores' where either vortex has no contour).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct Match {
     pub measured: usize,

@@ -227,10 +227,27 @@ fn pitch_heave_theory(case: &Case) -> PitchHeaveTheory {
     }
 }
 
+/// Linear theories (Theodorsen, Garrick) are compared in the small-amplitude limit: the
+/// case with its heave and pitch amplitudes divided by this. The lift scales back with it,
+/// thrust and power with its square. At `pitch-heave`'s own amplitudes (pitch 0.1 rad) the
+/// thrust is some 7% below the linear limit (issue 16's note).
+const LINEAR_LIMIT: f64 = 10.0;
+
+/// The pitch-heave case `name` with `overrides`, its amplitudes divided by [`LINEAR_LIMIT`].
+fn small_amplitude(name: &str, overrides: &[String]) -> Case {
+    let Motion::PitchHeave { heave, pitch, .. } = load(name, overrides).motion else {
+        panic!("{name} is not a pitch-heave case")
+    };
+    let mut all = overrides.to_vec();
+    all.push(format!("motion.A={}", heave / LINEAR_LIMIT));
+    all.push(format!("motion.B={}", pitch / LINEAR_LIMIT));
+    load(name, &all)
+}
+
 /// Pitching and heaving plate (Section 2.10): lift amplitude and phase against
-/// Theodorsen/Johnson once periodic.
+/// Theodorsen/Johnson once periodic, in the small-amplitude limit.
 pub fn pitch_heave(n: usize) -> Vec<Anchor> {
-    let case = load("pitch-heave", &[format!("body.N={n}")]);
+    let case = small_amplitude("pitch-heave", &[format!("body.N={n}")]);
     let th = pitch_heave_theory(&case);
     let recs = last_period(&case, &run(&case));
     let t: Vec<f64> = recs.iter().map(|r| r.t()).collect();
@@ -240,13 +257,15 @@ pub fn pitch_heave(n: usize) -> Vec<Anchor> {
     let phase = ((c / c_ref).arg()).to_degrees();
     vec![
         Anchor::relative(
-            format!("pitch-heave N={n}: C_L amplitude (Theodorsen)"),
-            c_ref.norm(),
-            c.norm(),
+            format!(
+                "pitch-heave N={n}, amplitudes / {LINEAR_LIMIT}: C_L amplitude x {LINEAR_LIMIT} (Theodorsen)"
+            ),
+            LINEAR_LIMIT * c_ref.norm(),
+            LINEAR_LIMIT * c.norm(),
             0.02,
         ),
         Anchor::new(
-            format!("pitch-heave N={n}: C_L phase error, degrees"),
+            format!("pitch-heave N={n}, amplitudes / {LINEAR_LIMIT}: C_L phase error, degrees"),
             c_ref.arg().to_degrees(),
             c.arg().to_degrees(),
             phase.abs(),
@@ -327,10 +346,10 @@ pub fn garrick(n: usize) -> Anchor {
 }
 
 /// Garrick (1936) on a pitching and heaving plate with a frozen wake (`pitch-heave`, or
-/// `heave-garrick`): mean thrust, input power (in the frame swimming at U) and Froude
-/// efficiency over the last period.
-pub fn garrick_power(name: &str) -> Vec<Anchor> {
-    let case = load(name, &[]);
+/// `heave-garrick`) with `overrides`, in the small-amplitude limit: mean thrust, input power
+/// (in the frame swimming at U) and Froude efficiency over the last period.
+pub fn garrick_power(name: &str, overrides: &[String]) -> Vec<Anchor> {
+    let case = small_amplitude(name, overrides);
     let Motion::PitchHeave {
         speed,
         heave,
@@ -347,21 +366,28 @@ pub fn garrick_power(name: &str) -> Vec<Anchor> {
     let mean = |f: fn(&StepRecord) -> f64| recs.iter().map(f).sum::<f64>() / recs.len() as f64;
     let (thrust, power) = (mean(|r| r.loads.thrust), mean(|r| r.loads.power));
     let q = 0.5 * speed * speed * l;
+    let (resolution, back) = (overrides.join(" "), LINEAR_LIMIT * LINEAR_LIMIT);
     vec![
         Anchor::relative(
-            format!("{name}: mean C_T against Garrick"),
-            ct,
-            thrust / q,
+            format!(
+                "{name} {resolution}, amplitudes / {LINEAR_LIMIT}: mean C_T x {back} against Garrick"
+            ),
+            back * ct,
+            back * thrust / q,
             0.03,
         ),
         Anchor::relative(
-            format!("{name}: mean power coefficient against Garrick"),
-            cp,
-            power / (q * speed),
+            format!(
+                "{name} {resolution}, amplitudes / {LINEAR_LIMIT}: mean power coefficient x {back} against Garrick"
+            ),
+            back * cp,
+            back * power / (q * speed),
             0.03,
         ),
         Anchor::relative(
-            format!("{name}: Froude efficiency against Garrick"),
+            format!(
+                "{name} {resolution}, amplitudes / {LINEAR_LIMIT}: Froude efficiency against Garrick"
+            ),
             ct / cp,
             thrust * speed / power,
             0.03,
@@ -427,6 +453,34 @@ pub fn kelvin(name: &str, overrides: &[String]) -> Anchor {
     )
 }
 
+/// The momentum check (issue 16) on the built-in swimming cases at their defaults, as
+/// (case, overrides): `pitch-heave` with its wake rolling up.
+pub const MOMENTUM_CASES: [(&str, &[&str]); 5] = [
+    ("saithe-2d", &[]),
+    ("waving-small", &[]),
+    ("anguilliform-recoil", &[]),
+    ("eel-recoil", &[]),
+    ("pitch-heave", &["wake.rollup=true"]),
+];
+
+/// The mean thrust over the last period from the pressure jump and suction against the
+/// same from the fluid impulse of all vorticity, bound and free (a second method), within 2%.
+pub fn thrust_two_ways(name: &str, overrides: &[&str]) -> Anchor {
+    let set: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+    let case = load(name, &set);
+    let recs = last_period(&case, &run(&case));
+    let mean = |f: fn(&StepRecord) -> f64| recs.iter().map(f).sum::<f64>() / recs.len() as f64;
+    Anchor::relative(
+        format!(
+            "{name} {}: mean thrust, pressure against impulse",
+            set.join(" ")
+        ),
+        mean(|r| r.loads.thrust_impulse),
+        mean(|r| r.loads.thrust),
+        0.02,
+    )
+}
+
 /// Theodorsen's function itself, against the tabulated C(k) (a check of the reference).
 pub fn theodorsen_table() -> Vec<Anchor> {
     [
@@ -443,20 +497,35 @@ pub fn theodorsen_table() -> Vec<Anchor> {
     .collect()
 }
 
+/// The resolution of the Garrick anchor on `pitch-heave`: twice the case's in panels and
+/// steps. The pressure thrust converges at first order from above, +4.6% at the case's N = 40
+/// and +2.1% here, its extrapolated limit within 1% (issue 16's note).
+pub const PITCH_HEAVE_GARRICK: [&str; 2] = ["body.N=80", "time.steps_per_period=320"];
+
 /// A named group of anchors and the function that computes them.
 type Group = (&'static str, fn() -> Vec<Anchor>);
 
 /// The anchor groups of `undulate validate`, in table order.
-const GROUPS: [Group; 15] = [
+const GROUPS: [Group; 16] = [
     ("Theodorsen", theodorsen_table),
     ("steady plate", || steady_plate(40)),
     ("Wagner", || wagner(50, None)),
     ("pitch-heave", || pitch_heave(40)),
     ("pitch-heave pressure", || pitch_heave_pressure(160, 640)),
     ("Garrick", || vec![garrick(80)]),
-    ("Garrick pitch-heave", || garrick_power("pitch-heave")),
-    ("Garrick heave power", || garrick_power("heave-garrick")),
+    ("Garrick pitch-heave", || {
+        garrick_power("pitch-heave", &PITCH_HEAVE_GARRICK.map(String::from))
+    }),
+    ("Garrick heave power", || {
+        garrick_power("heave-garrick", &[])
+    }),
     ("recoil balance", || recoil_balance().0),
+    ("momentum check", || {
+        MOMENTUM_CASES
+            .iter()
+            .map(|(name, set)| thrust_two_ways(name, set))
+            .collect()
+    }),
     ("Kelvin", || {
         vec![kelvin("saithe-2d", &["time.periods=3".into()])]
     }),

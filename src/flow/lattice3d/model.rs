@@ -299,10 +299,12 @@ impl FlowModel for LatticeModel {
         let n_y = lat.n_y();
         // Each station's strip force acts at its quarter chord, as a 2D panel's.
         let segments = (0..geom.n())
-            .map(|i| PointLoad {
-                point: geom.vortices[i],
-                s: body.panels.s_at(i, 0.25),
-                force: solved.strips[i] * geom.dl[i],
+            .map(|i| {
+                vec![PointLoad {
+                    point: geom.vortices[i],
+                    s: body.panels.s_at(i, 0.25),
+                    force: solved.strips[i] * geom.dl[i],
+                }]
             })
             .collect();
         // The centre strip as the boundary layer's quasi-2D section: its tangential slip and
