@@ -6,5 +6,6 @@ pub mod elongated_body;
 pub mod lighthill;
 pub mod theory;
 pub mod viscous;
+pub mod wu;
 
 pub use anchors::{Anchor, Report, all_anchors, anchors_of, group_names};

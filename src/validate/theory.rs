@@ -121,30 +121,6 @@ pub fn garrick_for_case(
     )
 }
 
-/// Wu's (1961) small-amplitude waving plate with a uniform envelope, h = A cos(k s - omega t)
-/// on a plate of length l at speed U, full leading-edge suction: mean thrust and power
-/// coefficients on 0.5 rho U^2 l and 0.5 rho U^3 l. With q = k l / 2, sigma = omega l / 2U,
-/// eps = 2A / l, C(sigma) = F + iG and J_n = J_n(q), the pressure thrust is
-/// pi q (sigma - q) eps^2 [F (J0^2 - J1^2) + 2 G J0 J1 + J1^2], the suction
-/// pi (sigma - q)^2 eps^2 [(F J0 + G J1)^2 + (G J0 - F J1 + J1)^2], and the power sigma / q
-/// times the pressure thrust (Glauert-series solution of the linear problem, re-derived and
-/// checked by an independent lumped-vortex solution to 1.4e-4; k -> 0 gives Garrick's heave).
-pub fn wu_uniform(l: f64, speed: f64, amplitude: f64, k: f64, omega: f64) -> (f64, f64) {
-    use puruspe::Jn;
-    let (q, sigma, eps) = (0.5 * k * l, 0.5 * omega * l / speed, 2.0 * amplitude / l);
-    let c = theodorsen(sigma);
-    let (f, g) = (c.re, c.im);
-    let (j0, j1) = (Jn(0, q), Jn(1, q));
-    let pressure =
-        PI * q * (sigma - q) * eps * eps * (f * (j0 * j0 - j1 * j1) + 2.0 * g * j0 * j1 + j1 * j1);
-    let suction = PI
-        * (sigma - q).powi(2)
-        * eps
-        * eps
-        * ((f * j0 + g * j1).powi(2) + (g * j0 - f * j1 + j1).powi(2));
-    (pressure + suction, sigma / q * pressure)
-}
-
 /// Garrick's mean thrust coefficient (on 0.5 rho U^2 c) for pure heave h = H cos(omega t)
 /// with full leading-edge suction: C_T = 4 pi k^2 (H/c)^2 (F^2 + G^2), C(k) = F + iG.
 pub fn garrick_heave_ct(k: f64, h_over_c: f64) -> f64 {
@@ -168,20 +144,6 @@ mod tests {
         let (ct, cp) = garrick_for_case(1.0, 1.0, 0.05, 0.0, 0.5, 2.0);
         assert!(rel(ct, garrick_heave_ct(1.0, 0.05)) < 1e-14, "{ct}");
         assert!(rel(cp, 1.694685e-2) < 1e-6, "{cp}");
-    }
-
-    /// Wu's uniform waving plate at the values of an independent evaluation, and its
-    /// heaving limit k -> 0 (Garrick's heave at k = sigma, H/c = A/l).
-    #[test]
-    fn wu_uniform_values() {
-        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
-        let (ct, cp) = wu_uniform(2.0, 1.0, 0.05, PI, 5.0);
-        assert!(
-            rel(ct, 5.472270e-3) < 1e-6 && rel(cp, 6.646415e-3) < 1e-6,
-            "{ct} {cp}"
-        );
-        let (ct, _) = wu_uniform(2.0, 1.0, 0.05, 1e-7, 5.0);
-        assert!(rel(ct, garrick_heave_ct(5.0, 0.025)) < 1e-6, "{ct}");
     }
 
     #[test]
