@@ -2,7 +2,8 @@
 
 use undulate::validate::Anchor;
 use undulate::validate::anchors::{
-    garrick, pitch_heave, pitch_heave_pressure, steady_plate, wagner, wagner_history,
+    chopra_large, garrick, lunate_small, pitch_heave, pitch_heave_pressure, steady_plate, wagner,
+    wagner_history, wu,
 };
 use undulate::validate::viscous::{blasius, full_recoil_and_beam, oscillating_stream_anchors};
 
@@ -136,4 +137,33 @@ fn garrick_thrust_power_and_efficiency() {
     let mut all = undulate::validate::anchors::garrick_power("pitch-heave");
     all.extend(undulate::validate::anchors::garrick_power("heave-garrick"));
     check(&all);
+}
+
+/// Wu (1961), uniform envelope: `waving-small`'s mean thrust and input power within 3% of the
+/// small-amplitude waving plate (issue 16).
+#[test]
+#[ignore = "issue 16: fails until the force fix lands; thrust +31%, power +47% today"]
+fn wu_waving_plate_uniform_envelope() {
+    check(&wu(false));
+}
+
+/// Wu (1961), linear envelope (zero at the nose, 0.05 at the tail): mean thrust and input
+/// power within 3% (issue 16).
+#[test]
+#[ignore = "issue 16: fails until the force fix lands; thrust +11%, power +16% today"]
+fn wu_waving_plate_linear_envelope() {
+    check(&wu(true));
+}
+
+/// Section 2.11.1: `lunate-small` against Lighthill's (Garrick's) linear theory and the trends
+/// of Fig. 2.15 in frequency and feathering.
+#[test]
+fn lunate_small_against_lighthill() {
+    check(&lunate_small());
+}
+
+/// Section 2.11.2: `chopra-large`, the trends of Fig. 2.16 and of Chopra's conclusions.
+#[test]
+fn chopra_large_trends() {
+    check(&chopra_large());
 }

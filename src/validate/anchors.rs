@@ -3,6 +3,7 @@
 use super::theory::{
     PitchHeaveTheory, WAGNER_EXACT, garrick_for_case, garrick_heave_ct, theodorsen,
 };
+use super::wu::WavingPlate;
 use crate::case::{Case, Motion};
 use crate::record::StepRecord;
 use crate::sim::run_collect;
@@ -204,6 +205,36 @@ fn last_period(case: &Case, recs: &[StepRecord]) -> Vec<StepRecord> {
     recs[recs.len() - per..].to_vec()
 }
 
+/// Means over the last full period of a run: thrust and input-power coefficients (on
+/// 0.5 rho U^2 l and 0.5 rho U^3 l; power as `/loads.power`, in the frame swimming at U)
+/// and the share of the thrust that is leading-edge suction.
+#[derive(Clone, Copy, Debug)]
+struct Means {
+    ct: f64,
+    cp: f64,
+    suction_share: f64,
+}
+
+impl Means {
+    /// Froude efficiency, thrust U over input power.
+    fn efficiency(&self) -> f64 {
+        self.ct / self.cp
+    }
+}
+
+fn period_means(case: &Case) -> Means {
+    let recs = last_period(case, &run(case));
+    let mean = |f: fn(&StepRecord) -> f64| recs.iter().map(f).sum::<f64>() / recs.len() as f64;
+    let (thrust, power) = (mean(|r| r.loads.thrust), mean(|r| r.loads.power));
+    let (u, l) = (case.speed(), case.body.l);
+    let q = 0.5 * u * u * l;
+    Means {
+        ct: thrust / q,
+        cp: power / (q * u),
+        suction_share: mean(|r| r.loads.suction) / thrust,
+    }
+}
+
 /// First Fourier harmonic of y(t) over one period: complex amplitude c, y ~ Re(c e^{iwt}).
 fn first_harmonic(t: &[f64], y: &[f64], omega: f64) -> Complex<f64> {
     let sum: Complex<f64> = t
@@ -313,15 +344,13 @@ pub fn garrick(n: usize) -> Anchor {
     };
     let c = case.body.l;
     let k = omega * c / (2.0 * speed);
-    let recs = last_period(&case, &run(&case));
-    let mean = recs.iter().map(|r| r.loads.ct).sum::<f64>() / recs.len() as f64;
     Anchor::relative(
         format!(
             "heave N={n}: mean C_T against Garrick (k = {k}, H/c = {})",
             heave / c
         ),
         garrick_heave_ct(k, heave / c),
-        mean,
+        period_means(&case).ct,
         0.03,
     )
 }
@@ -341,30 +370,224 @@ pub fn garrick_power(name: &str) -> Vec<Anchor> {
     else {
         panic!("{name} is not a pitch-heave case")
     };
-    let l = case.body.l;
-    let (ct, cp) = garrick_for_case(l, speed, heave, pitch, b, omega);
-    let recs = last_period(&case, &run(&case));
-    let mean = |f: fn(&StepRecord) -> f64| recs.iter().map(f).sum::<f64>() / recs.len() as f64;
-    let (thrust, power) = (mean(|r| r.loads.thrust), mean(|r| r.loads.power));
-    let q = 0.5 * speed * speed * l;
+    let (ct, cp) = garrick_for_case(case.body.l, speed, heave, pitch, b, omega);
+    let m = period_means(&case);
     vec![
-        Anchor::relative(
-            format!("{name}: mean C_T against Garrick"),
-            ct,
-            thrust / q,
-            0.03,
-        ),
+        Anchor::relative(format!("{name}: mean C_T against Garrick"), ct, m.ct, 0.03),
         Anchor::relative(
             format!("{name}: mean power coefficient against Garrick"),
             cp,
-            power / (q * speed),
+            m.cp,
             0.03,
         ),
         Anchor::relative(
             format!("{name}: Froude efficiency against Garrick"),
             ct / cp,
-            thrust * speed / power,
+            m.efficiency(),
             0.03,
+        ),
+    ]
+}
+
+/// Wu (1961): mean thrust and input power of `waving-small` over the last period against the
+/// small-amplitude waving plate ([`WavingPlate`]), with its uniform envelope or (`linear`)
+/// with the linear envelope h = B s sin(ks - omega t), zero at the nose and waving-small's
+/// A = 0.05 at the tail (B = 0.025, l = 2).
+pub fn wu(linear: bool) -> Vec<Anchor> {
+    let (label, set) = if linear {
+        (
+            "waving-small, linear envelope",
+            vec!["motion.A=0".to_string(), "motion.B=0.025".to_string()],
+        )
+    } else {
+        ("waving-small", vec![])
+    };
+    let case = load("waving-small", &set);
+    let theory = match case.motion {
+        Motion::Waving {
+            speed,
+            a,
+            alpha,
+            b_amp,
+            beta,
+            b,
+            k,
+            omega,
+            xi,
+            free: false,
+            ..
+        } if alpha == 0.0 && beta == 1.0 => {
+            WavingPlate::new(case.body.l, speed, a, b_amp, b, k, omega, xi).means()
+        }
+        _ => panic!("waving-small is a held-speed waving plate with a linear envelope"),
+    };
+    let m = period_means(&case);
+    vec![
+        Anchor::relative(
+            format!("{label}: mean C_T against Wu (1961)"),
+            theory.thrust(),
+            m.ct,
+            0.03,
+        ),
+        Anchor::relative(
+            format!("{label}: mean power coefficient against Wu (1961)"),
+            theory.power,
+            m.cp,
+            0.03,
+        ),
+    ]
+}
+
+/// A trend: `values`, at increasing values of a parameter, must all rise (`rising`) or all
+/// fall. Computed (and the error, when positive) is the largest relative step the wrong way.
+fn trend(name: &str, values: &[f64], rising: bool) -> Anchor {
+    let sign = if rising { 1.0 } else { -1.0 };
+    let worst = values
+        .windows(2)
+        .map(|w| -sign * (w[1] - w[0]) / w[0].abs())
+        .fold(f64::NEG_INFINITY, f64::max);
+    Anchor::new(
+        format!("{name} {values:.4?}"),
+        0.0,
+        worst,
+        worst.max(0.0),
+        0.0,
+    )
+}
+
+/// Lighthill's (1975) small-amplitude lunate tail as Section 2.11.1 runs it (`lunate-small`,
+/// frozen wake). Lighthill's curves of Fig. 2.15 are the linear theory of Garrick (1936): mean
+/// thrust, power and efficiency against it, and the mean thrust coefficient of eq 2.109 (on
+/// 0.5 rho omega^2 A^2 l) at the other points run here; then the trends of Fig. 2.15 and of
+/// Lighthill (1970) (Chapter 1): that C_T and the Froude efficiency both fall with the reduced
+/// frequency (sigma = 0.5, 1, 2 at theta = 0.4); that with the feathering parameter
+/// theta = UB/(omega A) (eq 2.110; 0, 0.4, 0.8 at sigma = 1) the thrust falls and the
+/// efficiency rises; that most of the thrust is suction at theta = 0.4 and all of it at
+/// theta = 0.
+pub fn lunate_small() -> Vec<Anchor> {
+    let base = load("lunate-small", &[]);
+    let Motion::PitchHeave {
+        speed, heave, b, ..
+    } = base.motion
+    else {
+        panic!("lunate-small is a pitch-heave case")
+    };
+    let l = base.body.l;
+    // The run's means, its C_T (2.109) and Lighthill's, at (sigma, theta).
+    let at = |sigma: f64, theta: f64| {
+        let omega = 2.0 * sigma * speed / l;
+        let pitch = theta * omega * heave / speed;
+        let scale = (speed / (omega * heave)).powi(2);
+        let m = period_means(&load(
+            "lunate-small",
+            &[format!("motion.omega={omega}"), format!("motion.B={pitch}")],
+        ));
+        let theory = garrick_for_case(l, speed, heave, pitch, b, omega).0 * scale;
+        let row = Anchor::relative(
+            format!(
+                "lunate-small: C_T (2.109) at sigma = {sigma}, theta = {theta} against Lighthill"
+            ),
+            theory,
+            m.ct * scale,
+            0.03,
+        );
+        (row, m)
+    };
+    let by_sigma = [at(0.5, 0.4), at(1.0, 0.4), at(2.0, 0.4)];
+    let by_theta = [at(1.0, 0.0), at(1.0, 0.4), at(1.0, 0.8)];
+    let thrust = |v: &[(Anchor, Means)]| v.iter().map(|x| x.0.computed).collect::<Vec<_>>();
+    let efficiency = |v: &[(Anchor, Means)]| v.iter().map(|x| x.1.efficiency()).collect::<Vec<_>>();
+    let (share, heave_share) = (by_theta[1].1.suction_share, by_theta[0].1.suction_share);
+    let mut anchors = garrick_power("lunate-small");
+    anchors.extend(
+        [&by_sigma[0], &by_sigma[2], &by_theta[0], &by_theta[2]]
+            .into_iter()
+            .map(|x| x.0.clone()),
+    );
+    anchors.extend([
+        trend(
+            "lunate-small: C_T (2.109) falls with sigma = 0.5, 1, 2",
+            &thrust(&by_sigma),
+            false,
+        ),
+        trend(
+            "lunate-small: efficiency falls with sigma = 0.5, 1, 2",
+            &efficiency(&by_sigma),
+            false,
+        ),
+        trend(
+            "lunate-small: C_T (2.109) falls with theta = 0, 0.4, 0.8",
+            &thrust(&by_theta),
+            false,
+        ),
+        trend(
+            "lunate-small: efficiency rises with theta = 0, 0.4, 0.8",
+            &efficiency(&by_theta),
+            true,
+        ),
+        Anchor::new(
+            "lunate-small: suction / thrust at theta = 0.4 (most of it: at least 0.5)",
+            0.5,
+            share,
+            (0.5 - share).max(0.0),
+            0.0,
+        ),
+        Anchor::new(
+            "lunate-small: suction / thrust at theta = 0 (all of it)",
+            1.0,
+            heave_share,
+            (heave_share - 1.0).abs(),
+            0.01,
+        ),
+    ]);
+    anchors
+}
+
+/// Chopra's (1976) large-amplitude heave as Section 2.11.2 runs it (`chopra-large`, wake
+/// rolling up, 2 periods). Fig. 2.16 gives C_T (eq 2.108 with l = 2: Chopra's thrust on
+/// rho U^2 c) only as a graph against the heave amplitude, higher at sigma = 0.2 than at 0.1;
+/// Chapter 1 adds Chopra's conclusions: high efficiency at large amplitude, and a larger angle
+/// of attack raises the thrust and lowers the efficiency. So C_T and the efficiency rise with
+/// h (0.5, 1, 2 semi-chords at sigma = 0.2, alpha_0 = 0.24), C_T rises from sigma = 0.1 to
+/// 0.2 (h = 1), and from alpha_0 = 0.12 to 0.24 C_T rises and the efficiency falls.
+pub fn chopra_large() -> Vec<Anchor> {
+    let at = |set: &str| {
+        period_means(&load(
+            "chopra-large",
+            &["time.periods=2".into(), set.into()],
+        ))
+    };
+    let by_h: Vec<Means> = ["motion.h=0.5", "motion.h=1", "motion.h=2"]
+        .iter()
+        .map(|s| at(s))
+        .collect();
+    let (slow, low_alpha) = (at("motion.omega=0.1"), at("motion.alpha_0=0.12"));
+    let base = &by_h[1];
+    vec![
+        trend(
+            "chopra-large: C_T rises with h = 0.5, 1, 2",
+            &by_h.iter().map(|m| m.ct).collect::<Vec<_>>(),
+            true,
+        ),
+        trend(
+            "chopra-large: efficiency rises with h = 0.5, 1, 2",
+            &by_h.iter().map(Means::efficiency).collect::<Vec<_>>(),
+            true,
+        ),
+        trend(
+            "chopra-large: C_T rises with sigma = 0.1, 0.2",
+            &[slow.ct, base.ct],
+            true,
+        ),
+        trend(
+            "chopra-large: C_T rises with alpha_0 = 0.12, 0.24",
+            &[low_alpha.ct, base.ct],
+            true,
+        ),
+        trend(
+            "chopra-large: efficiency falls with alpha_0 = 0.12, 0.24",
+            &[low_alpha.efficiency(), base.efficiency()],
+            false,
         ),
     ]
 }
@@ -447,7 +670,7 @@ pub fn theodorsen_table() -> Vec<Anchor> {
 type Group = (&'static str, fn() -> Vec<Anchor>);
 
 /// The anchor groups of `undulate validate`, in table order.
-const GROUPS: [Group; 15] = [
+const GROUPS: [Group; 19] = [
     ("Theodorsen", theodorsen_table),
     ("steady plate", || steady_plate(40)),
     ("Wagner", || wagner(50, None)),
@@ -456,6 +679,10 @@ const GROUPS: [Group; 15] = [
     ("Garrick", || vec![garrick(80)]),
     ("Garrick pitch-heave", || garrick_power("pitch-heave")),
     ("Garrick heave power", || garrick_power("heave-garrick")),
+    ("Wu waving-small", || wu(false)),
+    ("Wu linear envelope", || wu(true)),
+    ("lunate-small", lunate_small),
+    ("chopra-large", chopra_large),
     ("recoil balance", || recoil_balance().0),
     ("Kelvin", || {
         vec![kelvin("saithe-2d", &["time.periods=3".into()])]
