@@ -458,7 +458,8 @@ fn trend(name: &str, values: &[f64], rising: bool) -> Anchor {
 /// Lighthill's (1975) small-amplitude lunate tail as Section 2.11.1 runs it (`lunate-small`,
 /// frozen wake). Lighthill's curves of Fig. 2.15 are the linear theory of Garrick (1936): mean
 /// thrust, power and efficiency against it, and the mean thrust coefficient of eq 2.109 (on
-/// 0.5 rho omega^2 A^2 l) at the other points run here; then the trends of Fig. 2.15 and of
+/// 0.5 rho omega^2 A^2 l) at the other points run here; the roll-up check of Fig. 2.14
+/// ([`lunate_rollup`]); then the trends of Fig. 2.15 and of
 /// Lighthill (1970) (Chapter 1): that C_T and the Froude efficiency both fall with the reduced
 /// frequency (sigma = 0.5, 1, 2 at theta = 0.4); that with the feathering parameter
 /// theta = UB/(omega A) (eq 2.110; 0, 0.4, 0.8 at sigma = 1) the thrust falls and the
@@ -499,6 +500,7 @@ pub fn lunate_small() -> Vec<Anchor> {
     let efficiency = |v: &[(Anchor, Means)]| v.iter().map(|x| x.1.efficiency()).collect::<Vec<_>>();
     let (share, heave_share) = (by_theta[1].1.suction_share, by_theta[0].1.suction_share);
     let mut anchors = garrick_power("lunate-small");
+    anchors.push(lunate_rollup());
     anchors.extend(
         [&by_sigma[0], &by_sigma[2], &by_theta[0], &by_theta[2]]
             .into_iter()
@@ -541,6 +543,31 @@ pub fn lunate_small() -> Vec<Anchor> {
         ),
     ]);
     anchors
+}
+
+/// Fig. 2.14: C_T(t) over the last period of `lunate-small` with the wake rolling up against
+/// the frozen wake ("agreement is good"), as the largest difference on the peak |C_T|.
+fn lunate_rollup() -> Anchor {
+    let history = |set: &[String]| {
+        let case = load("lunate-small", set);
+        let recs = last_period(&case, &run(&case));
+        recs.iter().map(|r| r.loads.ct).collect::<Vec<_>>()
+    };
+    let (frozen, rolled) = (history(&[]), history(&["wake.rollup=true".into()]));
+    let peak = frozen.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let err = frozen
+        .iter()
+        .zip(&rolled)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+        / peak;
+    Anchor::new(
+        "lunate-small: C_T(t), roll-up against frozen wake (Fig. 2.14), max difference / peak",
+        0.0,
+        err,
+        err,
+        0.02,
+    )
 }
 
 /// Chopra's (1976) large-amplitude heave as Section 2.11.2 runs it (`chopra-large`, wake
