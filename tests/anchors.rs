@@ -2,7 +2,8 @@
 
 use undulate::validate::Anchor;
 use undulate::validate::anchors::{
-    garrick, pitch_heave, pitch_heave_pressure, steady_plate, wagner, wagner_history,
+    chopra_large, garrick, lunate_small, pitch_heave, pitch_heave_pressure, steady_plate, wagner,
+    wagner_history, wu,
 };
 use undulate::validate::viscous::{blasius, full_recoil_and_beam, oscillating_stream_anchors};
 
@@ -158,4 +159,33 @@ fn pressure_thrust_agrees_with_the_fluid_impulse() {
         .map(|(name, set)| thrust_two_ways(name, set))
         .collect();
     check(&swimmers);
+}
+
+/// Wu (1961), uniform envelope: `waving-small`'s mean thrust and input power within 3% of the
+/// small-amplitude waving plate (issue 16).
+#[test]
+#[ignore = "issue 16 open: the solution converges at order 0.7; at the defaults thrust +2.9%, power +3.8%"]
+fn wu_waving_plate_uniform_envelope() {
+    check(&wu(false));
+}
+
+/// Wu (1961), linear envelope (zero at the nose, 0.05 at the tail): mean thrust and input
+/// power within 3% (issue 16).
+#[test]
+#[ignore = "issue 16 open: the solution converges at order 0.7; at the defaults thrust +4.3%, power +5.3%"]
+fn wu_waving_plate_linear_envelope() {
+    check(&wu(true));
+}
+
+/// Section 2.11.1: `lunate-small` against Lighthill's (Garrick's) linear theory and the trends
+/// of Fig. 2.15 in frequency and feathering.
+#[test]
+fn lunate_small_against_lighthill() {
+    check(&lunate_small());
+}
+
+/// Section 2.11.2: `chopra-large`, the trends of Fig. 2.16 and of Chopra's conclusions.
+#[test]
+fn chopra_large_trends() {
+    check(&chopra_large());
 }
