@@ -318,6 +318,7 @@ impl RerunArgs {
                     recoil: true,
                     drag: true,
                     beam: true,
+                    lattice: true,
                 },
                 Views::of_case,
             );

@@ -4,14 +4,14 @@
 
 use crate::Vec2;
 use crate::beam;
-use crate::body::{Body, BodyLoads, Forces};
+use crate::body::{Body, BodyLoads, Forces, HydroLoads};
 use crate::boundary_layer::coupling::{LayerLevel, StepGuess, ViscousCoupling};
 use crate::boundary_layer::keller::NotConverged;
 use crate::case::{Case, CaseError, FlowKind};
 use crate::flow::elongated_body::ElongatedBody;
 use crate::flow::lattice3d::model::LatticeModel;
 use crate::flow::panels::PanelModel;
-use crate::flow::{FlowModel, Impulse, RateHistory, Trial};
+use crate::flow::{FlowModel, Impulse, RateHistory, Surface, Trial};
 use crate::free_swimming::{SwimLog, forward_velocity};
 use crate::kinematics::Frame;
 use crate::recoil::{RecoilError, RecoilProblem, Solved, StepFailure, TrialFrame};
@@ -262,51 +262,61 @@ impl<M: FlowModel> Runner<M> {
             Some(_) => forward_velocity(&trial.frame),
             None => Vec2::new(-self.speed, 0.0),
         };
+        let mut body = BodyMsg {
+            step,
+            t,
+            s: self.body.panels.s.clone(),
+            x: xs(&geom.nodes),
+            z: zs(&geom.nodes),
+            xc: xs(&geom.colloc),
+            zc: zs(&geom.colloc),
+            sc: self.body.colloc_s.clone(),
+            nx: xs(&geom.normal),
+            nz: zs(&geom.normal),
+            u: xs(&geom.colloc_vel),
+            w: zs(&geom.colloc_vel),
+            ..Default::default()
+        };
+        let mut loads = Loads {
+            step,
+            t,
+            sc: trial.flow.sc.clone(),
+            dp: trial.flow.dp.clone(),
+            gamma: trial.flow.gamma.clone(),
+            lift: inviscid.y,
+            thrust: -inviscid.x,
+            drag_x: forces.drag.x,
+            drag_z: forces.drag.y,
+            suction: forces.suction.norm(),
+            moment: forces.moment,
+            cl: inviscid.y / q,
+            ct: -inviscid.x / q,
+            inertia_x,
+            inertia_z,
+            inertia_moment,
+            thrust_impulse: -force_impulse.x,
+            lift_impulse: force_impulse.y,
+            moment_impulse,
+            power: trial.loads.power(&self.body, geom, swimming),
+            ..Default::default()
+        };
+        if let Some(surface) = self.state.model.surface(&trial.flow) {
+            record_surface(&surface, &trial.flow.hydro, &mut body, &mut loads);
+        }
         StepRecord {
-            body: BodyMsg {
-                step,
-                t,
-                s: self.body.panels.s.clone(),
-                x: xs(&geom.nodes),
-                z: zs(&geom.nodes),
-                xc: xs(&geom.colloc),
-                zc: zs(&geom.colloc),
-                sc: self.body.colloc_s.clone(),
-                nx: xs(&geom.normal),
-                nz: zs(&geom.normal),
-                u: xs(&geom.colloc_vel),
-                w: zs(&geom.colloc_vel),
-            },
+            body,
             wake: messages::Wake {
                 step,
                 t,
                 x: xs(&wake.pos),
                 z: zs(&wake.pos),
-                circulation: wake.gamma.iter().sum(),
+                circulation: wake.circulation(),
+                y: wake.y,
+                n_rows: (wake.gamma.len() / wake.n_span.max(1)) as u64,
+                n_span: wake.n_span as u64,
                 gamma: wake.gamma,
             },
-            loads: Loads {
-                step,
-                t,
-                sc: trial.flow.sc.clone(),
-                dp: trial.flow.dp.clone(),
-                gamma: trial.flow.gamma.clone(),
-                lift: inviscid.y,
-                thrust: -inviscid.x,
-                drag_x: forces.drag.x,
-                drag_z: forces.drag.y,
-                suction: forces.suction.norm(),
-                moment: forces.moment,
-                cl: inviscid.y / q,
-                ct: -inviscid.x / q,
-                inertia_x,
-                inertia_z,
-                inertia_moment,
-                thrust_impulse: -force_impulse.x,
-                lift_impulse: force_impulse.y,
-                moment_impulse,
-                power: trial.loads.power(&self.body, geom, swimming),
-            },
+            loads,
             recoil: Recoil {
                 step,
                 t,
@@ -367,6 +377,40 @@ impl<M: FlowModel> Runner<M> {
             power_total,
         }
     }
+}
+
+/// A 3D body's fields of `/body` and `/loads` (see [`BodyMsg`]): the lattice's nodes and
+/// collocation points, each chordwise station's values at every span station, the force of
+/// each chordwise strip (the model's, before skin friction) and the rings' strengths and
+/// pressure jump.
+fn record_surface(surface: &Surface, hydro: &HydroLoads, body: &mut BodyMsg, loads: &mut Loads) {
+    let spread = |v: &[f64], k: usize| -> Vec<f64> {
+        v.iter().flat_map(|&x| std::iter::repeat_n(x, k)).collect()
+    };
+    let n = surface.n_span;
+    body.n_chord = body.xc.len() as u64;
+    body.n_span = n as u64;
+    body.s = spread(&body.s, n + 1);
+    for v in [
+        &mut body.sc,
+        &mut body.nx,
+        &mut body.nz,
+        &mut body.u,
+        &mut body.w,
+    ] {
+        *v = spread(v, n);
+    }
+    let (nodes, colloc) = (&surface.nodes, &surface.colloc);
+    body.x = nodes.iter().map(|p| p.x).collect();
+    body.y = nodes.iter().map(|p| p.y).collect();
+    body.z = nodes.iter().map(|p| p.z).collect();
+    body.xc = colloc.iter().map(|p| p.x).collect();
+    body.yc = colloc.iter().map(|p| p.y).collect();
+    body.zc = colloc.iter().map(|p| p.z).collect();
+    loads.fx = hydro.segments.iter().map(|p| p.force.x).collect();
+    loads.fz = hydro.segments.iter().map(|p| p.force.y).collect();
+    loads.ring_gamma = surface.gamma.clone();
+    loads.ring_dp = surface.dp.clone();
 }
 
 /// (I_X, I_Z, A): what the impulse history differentiates.

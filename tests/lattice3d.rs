@@ -1,7 +1,11 @@
 //! The 3D vortex-ring lattice through the runner, on its built-in cases (spec section 8,
 //! criteria 8 and 9).
 
+mod common;
+
 use undulate::case::Case;
+use undulate::record::reader::Recording;
+use undulate::record::{Body, Loads, Wake};
 use undulate::sim::Simulation;
 
 /// The recorded lift and thrust coefficients of every step of a case.
@@ -220,4 +224,141 @@ fn heave_ar40_thrust_approaches_garrick() {
     assert!((mean / 0.008955 - 1.0).abs() < 0.02, "{mean}");
     assert!(mean / 0.009457 >= 0.93, "{mean}");
     assert!(worst < 1e-12, "{worst}");
+}
+
+/// Every data message of a recording as the reader hands it out: topic, step and JSON.
+fn messages(path: &std::path::Path) -> Vec<(String, u64, serde_json::Value)> {
+    let mut out = Vec::new();
+    Recording::open(path)
+        .unwrap()
+        .for_each_message(|topic, _, json| {
+            if !topic.starts_with("/scene/") {
+                out.push((topic.to_string(), json["step"].as_u64().unwrap(), json));
+            }
+            Ok(())
+        })
+        .unwrap();
+    out
+}
+
+/// `a` equals `b` to `rel` of `scale`.
+fn close(a: f64, b: f64, rel: f64, scale: f64) -> bool {
+    (a - b).abs() <= rel * scale
+}
+
+/// A `heave-ar8` recording read back (JSON and protobuf alike): `/body` holds the half
+/// body's (N_X + 1) x (N_Y + 1) panel corners and N_X x N_Y collocation points row-major,
+/// its first span station the centre section; `/wake`, on the case's schedule (every 5th
+/// step), the ring lattice with a row more every step and the nodes and strengths to match;
+/// `/loads` the strip distribution along s_X: strip forces along the normals, equal to the
+/// strip's spanwise-integrated pressure jump over its length, which with the suction sum to
+/// the lift and thrust to 1e-12.
+#[test]
+fn heave_ar8_recording_holds_the_lattice_its_wake_and_strip_loads() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = |e: &str| dir.path().join(format!("{e}.mcap"));
+    for e in ["json", "protobuf"] {
+        let out = file(e);
+        common::undulate_ok(&[
+            "run",
+            "heave-ar8",
+            "--set",
+            "time.periods=1",
+            "--encoding",
+            e,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+    }
+    let json = messages(&file("json"));
+    assert_eq!(json, messages(&file("protobuf")));
+    let case = Case::load("heave-ar8", &["time.periods=1".to_string()]).unwrap();
+    let span = case.flow.span(case.body.l).unwrap().y;
+    let (nc, ns) = (case.body.n, span.len() - 1);
+    let (nodes, rings) = ((nc + 1) * (ns + 1), nc * ns);
+    let mut wake_steps = Vec::new();
+    let mut body = Body::default();
+    for (topic, step, m) in json {
+        match topic.as_str() {
+            "/body" => {
+                body = serde_json::from_value(m).unwrap();
+                assert_eq!((body.n_chord, body.n_span), (nc as u64, ns as u64));
+                for v in [&body.s, &body.x, &body.y, &body.z] {
+                    assert_eq!(v.len(), nodes);
+                }
+                for v in [&body.xc, &body.yc, &body.zc, &body.sc, &body.nx, &body.nz] {
+                    assert_eq!(v.len(), rings);
+                }
+                // Row i of the corners is the chordwise node i at every strip edge.
+                for k in 0..nodes {
+                    let (i, j) = (k / (ns + 1), k % (ns + 1));
+                    assert_eq!(body.y[k], span[j]);
+                    assert_eq!(body.z[k], body.z[i * (ns + 1)]);
+                }
+                assert_eq!(body.section().x.len(), nc + 1);
+            }
+            "/wake" => {
+                let w: Wake = serde_json::from_value(m).unwrap();
+                wake_steps.push(step);
+                let rows = step as usize - 1;
+                assert_eq!((w.n_rows as usize, w.n_span as usize), (rows, ns));
+                assert_eq!(w.gamma.len(), rows * ns);
+                let n = if rows > 0 { (rows + 1) * (ns + 1) } else { 0 };
+                for v in [&w.x, &w.y, &w.z] {
+                    assert_eq!(v.len(), n);
+                }
+                assert_eq!(w.section().x.len(), rows);
+                // Row 0 is the trailing-edge rings' aft leg: behind the trailing edge.
+                if rows > 0 {
+                    assert!(w.x[0] > body.x[nc * (ns + 1)]);
+                    assert_eq!(&w.y[..=ns], &span[..]);
+                }
+            }
+            "/loads" => {
+                let l: Loads = serde_json::from_value(m).unwrap();
+                for v in [&l.sc, &l.dp, &l.gamma, &l.fx, &l.fz] {
+                    assert_eq!(v.len(), nc);
+                }
+                assert_eq!((l.ring_dp.len(), l.ring_gamma.len()), (rings, rings));
+                // The body message of the same step came first.
+                assert_eq!(body.step, step);
+                let node = |i: usize| {
+                    let k = i * (ns + 1);
+                    (body.x[k], body.z[k])
+                };
+                let scale: f64 = l.fx.iter().chain(&l.fz).map(|f| f.abs()).sum::<f64>();
+                for i in 0..nc {
+                    let ((x0, z0), (x1, z1)) = (node(i), node(i + 1));
+                    let dl = (x1 - x0).hypot(z1 - z0);
+                    let (nx, nz) = (body.nx[i * ns], body.nz[i * ns]);
+                    assert!(close(l.fx[i], l.dp[i] * dl * nx, 1e-12, scale));
+                    assert!(close(l.fz[i], l.dp[i] * dl * nz, 1e-12, scale));
+                    // The strip's dp is its rings' pressure jump over the whole span.
+                    let across: f64 = (0..ns)
+                        .map(|j| 2.0 * l.ring_dp[i * ns + j] * (span[j + 1] - span[j]))
+                        .sum();
+                    assert!(close(
+                        l.dp[i],
+                        across,
+                        1e-12,
+                        l.dp.iter().map(|d| d.abs()).sum()
+                    ));
+                }
+                let ((x0, z0), (x1, z1)) = (node(0), node(1));
+                let d = (x1 - x0).hypot(z1 - z0);
+                let (tx, tz) = ((x1 - x0) / d, (z1 - z0) / d);
+                let lift = l.fz.iter().sum::<f64>() - l.suction * tz;
+                let thrust = -(l.fx.iter().sum::<f64>() - l.suction * tx);
+                let scale = scale + l.suction;
+                assert!(close(lift, l.lift, 1e-12, scale), "{lift} {}", l.lift);
+                assert!(
+                    close(thrust, l.thrust, 1e-12, scale),
+                    "{thrust} {}",
+                    l.thrust
+                );
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(wake_steps, (1..=25).step_by(5).collect::<Vec<_>>());
 }

@@ -204,6 +204,67 @@ fn rrd_views_are_those_the_case_has() {
     }
 }
 
+/// A 3D case (`heave-ar8`) adds a 3D view of its vortex-ring lattice: the body's panels at
+/// every step and the wake's rings on the wake's schedule (every 5th step), each ring a
+/// closed line strip carrying its Gamma, the MCAP's ring strengths; its 2D flow view stays.
+/// The 2D cases of the other tests have no such view.
+#[test]
+fn rrd_shows_the_lattice_and_its_wake_in_3d() {
+    if !have_rerun_sdk() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (rrd, mcap) = (dir.path().join("h.rrd"), dir.path().join("h.mcap"));
+    undulate_ok(&[
+        "run",
+        "heave-ar8",
+        "--set",
+        "time.periods=0.44",
+        "--rrd",
+        rrd.to_str().unwrap(),
+        "--out",
+        mcap.to_str().unwrap(),
+    ]);
+    use undulate::record::rerun_sink::entity::*;
+    let (body, wake) = (format!("/{LATTICE_BODY}"), format!("/{LATTICE_WAKE}"));
+    let report = rrd_report_with(&rrd, &[&body, &wake]);
+    let steps = |path: &str| -> Vec<u64> {
+        serde_json::from_value(report["entities"][path]["steps"].clone())
+            .unwrap_or_else(|_| panic!("no entity {path}"))
+    };
+    assert_eq!(steps(&body), (1..=11).collect::<Vec<_>>());
+    assert_eq!(steps(&wake), [1, 6, 11]);
+    assert_eq!(steps(&format!("/{WAKE}")), [1, 6, 11]);
+    let mut last = std::collections::BTreeMap::new();
+    Recording::open(&mcap)
+        .unwrap()
+        .for_each_message(|t, _, json| {
+            last.insert(t.to_string(), json);
+            Ok(())
+        })
+        .unwrap();
+    for (path, topic, field, rings) in [
+        (&body, "/loads", "ring_gamma", 64),
+        (&wake, "/wake", "gamma", 10 * 8),
+    ] {
+        let logged = &report["last"][path];
+        let gamma: Vec<f64> = serde_json::from_value(last[topic][field].clone()).unwrap();
+        assert_eq!(gamma.len(), rings, "{path}");
+        assert_eq!(logged[GAMMA], serde_json::json!(gamma), "{path}");
+        let strips = logged["LineStrips3D:strips"].as_array().unwrap();
+        assert_eq!(strips.len(), rings, "{path}");
+    }
+    let names = views(&report);
+    let lattice = report["views"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|v| v["name"].as_str().unwrap().starts_with("lattice"))
+        .unwrap_or_else(|| panic!("no lattice view: {names:?}"));
+    assert_eq!(lattice["class"], "3D");
+    assert!(names.iter().any(|n| n.starts_with("flow: body and wake")));
+}
+
 /// A run with a boundary layer adds the skin-friction views from the step after the layer
 /// starts (t = T, step 100 of the eel), and the drag coefficient equals the MCAP's.
 #[test]

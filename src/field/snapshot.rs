@@ -279,6 +279,12 @@ impl Snapshot {
         wake: Wake,
         recoil: Option<Recoil>,
     ) -> anyhow::Result<Snapshot> {
+        if body.n_span > 0 {
+            bail!(
+                "step {step}: the recording is of a 3D body (vortex-ring lattice), whose field \
+                 is not reconstructed from recordings (point vortices in the X-Z plane only)"
+            );
+        }
         if body.x.len() != loads.gamma.len() + 1 {
             bail!(
                 "step {step}: /body has {} nodes but /loads {} bound vortices",

@@ -14,11 +14,11 @@ pub mod panels;
 pub mod treecode;
 pub mod wake;
 
-use crate::Vec2;
 use crate::body::{Body, BodyGeometry, HydroLoads};
 use crate::boundary_layer::body::Sides;
 use crate::kinematics::BodySamples;
 use crate::recoil::TrialFrame;
+use crate::{Vec2, Vec3};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -77,11 +77,33 @@ pub(crate) fn all_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
     v.into_iter().all(|x| x.is_finite())
 }
 
-/// The free vorticity of a model, as recorded in `/wake`.
+/// The free vorticity of a model, as recorded in `/wake`: point vortices at `pos`; or a 3D
+/// model's vortex-ring lattice, `pos` and `y` its nodes' X-Z and Y, `n_span` rings a row.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct WakeState {
     pub pos: Vec<Vec2>,
     pub gamma: Vec<f64>,
+    pub y: Vec<f64>,
+    pub n_span: usize,
+}
+
+impl WakeState {
+    /// The free circulation: of every vortex; of a ring lattice, its centre strip's rings.
+    pub fn circulation(&self) -> f64 {
+        self.gamma.iter().step_by(self.n_span.max(1)).sum()
+    }
+}
+
+/// A 3D model's body as recorded in `/body` and `/loads`: the half body's panel corners
+/// ((N_X + 1) x (N_Y + 1)) and collocation points (N_X x N_Y) row-major with the chordwise
+/// station outer, the rings' strengths and pressure jump at the collocation points.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Surface {
+    pub n_span: usize,
+    pub nodes: Vec<Vec3>,
+    pub colloc: Vec<Vec3>,
+    pub gamma: Vec<f64>,
+    pub dp: Vec<f64>,
 }
 
 /// A hydrodynamic model of the flow about the body. Its whole state serialises (checkpoints);
@@ -118,6 +140,11 @@ pub trait FlowModel: Serialize + DeserializeOwned {
     /// in the committed trial, and the wake); None for a model that has no flow field away
     /// from the body.
     fn induced_velocity(&self, points: &[Vec2]) -> Option<Vec<Vec2>>;
+
+    /// The body's lattice of a 3D model; None for a 2D one.
+    fn surface(&self, _trial: &Trial<Self::Extra>) -> Option<Surface> {
+        None
+    }
 
     /// The span the force coefficients are taken on: 1 for the 2D models' loads per unit
     /// span, the whole span 2 l_Y for a 3D body.

@@ -214,6 +214,7 @@ impl FlowModel for PanelModel {
         let mut w = WakeState {
             pos: self.wake.pos.clone(),
             gamma: self.wake.gamma.clone(),
+            ..Default::default()
         };
         if !self.steady {
             w.pos.push(trial.model.shed_at);

@@ -12,6 +12,7 @@ use super::chart::{Chart, Figure, Lines, Map, Scatter, Series};
 use super::{ColorScale, Format, Written};
 use crate::piv::cli::InputError;
 use crate::record::reader::Recording;
+use crate::record::{Body, Wake};
 
 /// What `plot` draws and where.
 pub struct Options {
@@ -53,21 +54,6 @@ struct BeamRow {
     t: f64,
     s: Vec<f64>,
     m: Vec<f64>,
-}
-
-#[derive(Deserialize)]
-struct BodyAt {
-    x: Vec<f64>,
-    z: Vec<f64>,
-}
-
-#[derive(Deserialize)]
-struct WakeAt {
-    step: u64,
-    t: f64,
-    x: Vec<f64>,
-    z: Vec<f64>,
-    gamma: Vec<f64>,
 }
 
 /// The time series of a recording, and the raw /wake and /body messages of the wake's step.
@@ -174,10 +160,15 @@ pub fn plot(path: &Path, opts: &Options) -> Result<Vec<Written>> {
     }
     match (&d.wake, opts.step) {
         (Some(wake), _) => {
-            let w: WakeAt = serde_json::from_slice(wake).context("the /wake message")?;
+            // A 3D body's in its centre plane.
+            let w = serde_json::from_slice::<Wake>(wake)
+                .context("the /wake message")?
+                .section();
             let outline = match &d.body {
                 Some((s, body)) if *s == w.step => {
-                    let b: BodyAt = serde_json::from_slice(body).context("the /body message")?;
+                    let b = serde_json::from_slice::<Body>(body)
+                        .context("the /body message")?
+                        .section();
                     b.x.into_iter().zip(b.z).collect()
                 }
                 _ => Vec::new(),

@@ -1,10 +1,19 @@
 //! Message types, one per topic. Everything is non-dimensional (l = 1, U = 1, rho = 1 unless
 //! the case says otherwise). Flat numeric arrays only, no optional fields (Foxglove's rules).
+//! The fields only a 3D body has are left out when empty (zero), so that a 2D message is what
+//! it was before the lattice: readers take a missing one as empty (zero).
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Body pose at one step: nodes, collocation points, normals and body velocity (topic /body).
+///
+/// A 3D body (the vortex-ring lattice, `n_span` > 0) gives every field over its half body
+/// Y >= 0, row-major with the chordwise station outer and the span station inner: the node
+/// fields (`s`, `x`, `y`, `z`) at the (n_chord + 1) x (n_span + 1) panel corners, node (i, j)
+/// at index i (n_span + 1) + j, and the collocation fields (`xc`, `yc`, `zc`, `sc`, `nx`, `nz`,
+/// `u`, `w`) at the n_chord x n_span ring centres, ring (i, j) at i n_span + j. The first span
+/// station (j = 0) is the centre plane Y = 0: its nodes are the 2D body's.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[schemars(title = "undulate.Body")]
 pub struct Body {
@@ -32,22 +41,105 @@ pub struct Body {
     pub u: Vec<f64>,
     /// Body velocity in Z at each collocation point.
     pub w: Vec<f64>,
+    /// 3D: lab-frame Y (span) of each node; empty in 2D.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub y: Vec<f64>,
+    /// 3D: lab-frame Y of each collocation point (its strip's centre); empty in 2D.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub yc: Vec<f64>,
+    /// 3D: number of chordwise rings N_X (panels along s_X); 0 in 2D.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub n_chord: u64,
+    /// 3D: number of spanwise strips N_Y on the half body; 0 in 2D.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub n_span: u64,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
+}
+
+/// Every `k`-th value from `from` (one span station's values of a row-major 3D field).
+fn every(v: &[f64], from: usize, k: usize) -> Vec<f64> {
+    v.iter().skip(from).step_by(k).copied().collect()
+}
+
+impl Body {
+    /// The chordwise section in the centre plane: the body itself in 2D, the first span
+    /// station (j = 0) of a 3D lattice, as a 2D body message (what the X-Z views draw).
+    pub fn section(&self) -> Body {
+        if self.n_span == 0 {
+            return self.clone();
+        }
+        let (nodes, colloc) = (self.n_span as usize + 1, self.n_span as usize);
+        Body {
+            step: self.step,
+            t: self.t,
+            s: every(&self.s, 0, nodes),
+            x: every(&self.x, 0, nodes),
+            z: every(&self.z, 0, nodes),
+            xc: every(&self.xc, 0, colloc),
+            zc: every(&self.zc, 0, colloc),
+            sc: every(&self.sc, 0, colloc),
+            nx: every(&self.nx, 0, colloc),
+            nz: every(&self.nz, 0, colloc),
+            u: every(&self.u, 0, colloc),
+            w: every(&self.w, 0, colloc),
+            ..Default::default()
+        }
+    }
 }
 
 /// Free wake vortices at one step, oldest first (topic /wake).
+///
+/// A 3D wake (`n_span` > 0) is a lattice of vortex rings on the half span Y >= 0: `x`, `y`,
+/// `z` are its (n_rows + 1) x (n_span + 1) nodes row-major (node row r, span station j at
+/// r (n_span + 1) + j), row 0 the trailing-edge rings' aft leg and the rows going downstream
+/// (newest first); `gamma` the n_rows x n_span ring strengths, ring (r, j) between node rows r
+/// and r + 1 at r n_span + j.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[schemars(title = "undulate.Wake")]
 pub struct Wake {
     pub step: u64,
     pub t: f64,
-    /// Lab-frame X of each free vortex.
+    /// Lab-frame X of each free vortex (3D: of each ring node).
     pub x: Vec<f64>,
-    /// Lab-frame Z of each free vortex.
+    /// Lab-frame Z of each free vortex (3D: of each ring node).
     pub z: Vec<f64>,
-    /// Circulation of each free vortex, positive clockwise (eq 2.4).
+    /// Circulation of each free vortex, positive clockwise (eq 2.4) (3D: of each ring).
     pub gamma: Vec<f64>,
-    /// Total wake circulation (equal and opposite to the bound circulation, Kelvin).
+    /// Total wake circulation (equal and opposite to the bound circulation, Kelvin); 3D: the
+    /// sum of the centre strip's ring strengths (j = 0).
     pub circulation: f64,
+    /// 3D: lab-frame Y of each ring node; empty in 2D.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub y: Vec<f64>,
+    /// 3D: number of ring rows shed and kept; 0 in 2D.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub n_rows: u64,
+    /// 3D: number of rings per row (the half body's strips); 0 in 2D.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub n_span: u64,
+}
+
+impl Wake {
+    /// The wake seen in the centre plane: itself in 2D; of a 3D wake, each ring row's aft
+    /// node in Y = 0 with the strength of its centre strip's ring (what the X-Z views draw).
+    pub fn section(&self) -> Wake {
+        if self.n_span == 0 {
+            return self.clone();
+        }
+        let nodes = self.n_span as usize + 1;
+        Wake {
+            step: self.step,
+            t: self.t,
+            x: every(&self.x, nodes, nodes),
+            z: every(&self.z, nodes, nodes),
+            gamma: every(&self.gamma, 0, self.n_span as usize),
+            circulation: self.circulation,
+            ..Default::default()
+        }
+    }
 }
 
 /// Pressure jump, bound strengths and integrated forces at one step (topic /loads).
@@ -56,11 +148,14 @@ pub struct Wake {
 pub struct Loads {
     pub step: u64,
     pub t: f64,
-    /// Arc length of each collocation point.
+    /// Arc length of each collocation point (3D: of each chordwise strip's).
     pub sc: Vec<f64>,
     /// Pressure jump dp = P(lower) - P(upper) at each collocation point, on rho U^2 (eq 2.47).
+    /// 3D: the strip distribution along s_X, the pressure jump integrated over the whole span,
+    /// 2 sum_j dP_ij Delta l_Yj (the normal force per unit length, on rho U^2 l).
     pub dp: Vec<f64>,
-    /// Bound vortex strengths Gamma_j, positive clockwise.
+    /// Bound vortex strengths Gamma_j, positive clockwise (3D: the centre strip's chordwise
+    /// vortex strengths, Gamma_i0 - Gamma_i-1,0).
     pub gamma: Vec<f64>,
     /// Total hydrodynamic force in +Z (pressure jump plus suction), per unit span (eq 2.48).
     pub lift: f64,
@@ -104,6 +199,22 @@ pub struct Loads {
     /// load dotted with the body's velocity relative to that frame where it acts (pressure
     /// jump, suction, skin friction and its couples).
     pub power: f64,
+    /// 3D: lab-frame X force on each chordwise strip over the whole span (pressure jump, the
+    /// strip's load per unit length times Delta l_X); with the suction (along minus the first
+    /// panel's tangent) the strips sum to `-thrust`. Empty in 2D.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fx: Vec<f64>,
+    /// 3D: lab-frame Z force on each chordwise strip; with the suction they sum to `lift`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fz: Vec<f64>,
+    /// 3D: pressure jump dP at each ring's collocation point on the half body, row-major as
+    /// `/body` xc (ring (i, j) at i n_span + j), on rho U^2. Empty in 2D.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ring_dp: Vec<f64>,
+    /// 3D: strength of each bound vortex ring, positive clockwise seen from +Y, row-major as
+    /// `ring_dp`. Empty in 2D.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ring_gamma: Vec<f64>,
 }
 
 /// The recoil correction at one step (topic /recoil, Section 3.3).
@@ -262,9 +373,9 @@ macro_rules! floats {
     };
 }
 
-floats!(Body; t; s, x, z, xc, zc, sc, nx, nz, u, w);
-floats!(Wake; t, circulation; x, z, gamma);
-floats!(Loads; t, lift, thrust, drag_x, drag_z, suction, moment, cl, ct, inertia_x, inertia_z, inertia_moment, thrust_impulse, lift_impulse, moment_impulse, power; sc, dp, gamma);
+floats!(Body; t; s, x, z, xc, zc, sc, nx, nz, u, w, y, yc);
+floats!(Wake; t, circulation; x, z, gamma, y);
+floats!(Loads; t, lift, thrust, drag_x, drag_z, suction, moment, cl, ct, inertia_x, inertia_z, inertia_moment, thrust_impulse, lift_impulse, moment_impulse, power; sc, dp, gamma, fx, fz, ring_dp, ring_gamma);
 floats!(Recoil; t, r_x, r_x_dot, r_z, theta, r_z_dot, theta_dot, residual_x, residual_z, residual_moment; );
 floats!(Drag; t, total, cd; s, upper, lower, e_upper, e_lower, edge_upper, edge_lower);
 floats!(Beam; t, power_total, tail_m, tail_f, tail_g; s, m, f, g, kappa, power);

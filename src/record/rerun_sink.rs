@@ -2,7 +2,8 @@
 //! spawns, to a gRPC address, or to a .rrd file, with a blueprint that lays the views out.
 //!
 //! Rerun's 2D views draw y downwards; the flow view logs y = -Z so that Z points up on
-//! screen. Distributions along the body (dp, skin friction, M) are bar charts over s, time
+//! screen. A 3D body's flow view holds its centre plane, and a 3D view its vortex-ring
+//! lattice: the body's panels and the wake's rings, each coloured by its strength. Distributions along the body (dp, skin friction, M) are bar charts over s, time
 //! series are logged as they are; each plot holds one unit. The blueprint has only the views
 //! the case has; at the end of the run it is sent again with the time-series axes set to the
 //! range of the run without its outliers (the impulsive start's spike).
@@ -13,7 +14,7 @@ use crate::plot::chart::robust_axis;
 use anyhow::Context;
 use rerun::blueprint::{
     BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial2DView,
-    TimeSeriesView, Vertical,
+    Spatial3DView, TimeSeriesView, Vertical,
 };
 use std::collections::BTreeMap;
 use std::net::{TcpStream, ToSocketAddrs};
@@ -37,6 +38,10 @@ pub mod entity {
     pub const COLLOCATION: &str = "flow/collocation";
     pub const NORMALS: &str = "flow/normals";
     pub const WAKE: &str = "flow/wake";
+    /// 3D: the body's panels as closed line strips, each coloured by its ring's strength.
+    pub const LATTICE_BODY: &str = "lattice/body";
+    /// 3D: the wake's vortex rings likewise.
+    pub const LATTICE_WAKE: &str = "lattice/wake";
     /// Pressure jump dp(s) at the collocation points, a bar chart over s.
     pub const PRESSURE_JUMP: &str = "distributions/dp";
     pub const CL: &str = "coefficients/cl";
@@ -67,6 +72,8 @@ pub struct Views {
     pub drag: bool,
     /// A beam: the bending moment and the mechanical power.
     pub beam: bool,
+    /// A 3D body (the vortex-ring lattice): the lattice view.
+    pub lattice: bool,
 }
 
 impl Views {
@@ -76,6 +83,7 @@ impl Views {
             recoil: case.recoil.enabled,
             drag: case.boundary_layer.is_some(),
             beam: case.beam.is_some(),
+            lattice: case.flow.model == crate::case::FlowKind::Lattice,
         }
     }
 }
@@ -167,10 +175,18 @@ impl RerunSink {
         let b = &r.body;
         let l = b.s.last().copied().unwrap_or(1.0);
         if due.get(TopicId::Body) {
-            self.log_body(b, l)?;
+            self.log_body(&b.section(), l)?;
+            if b.n_span > 0 {
+                let gamma = &r.loads.ring_gamma;
+                self.log_rings(LATTICE_BODY, [&b.x, &b.y, &b.z], b.n_span, gamma)?;
+            }
         }
         if due.get(TopicId::Wake) {
-            self.log_wake(&r.wake)?;
+            let w = &r.wake;
+            self.log_wake(&w.section())?;
+            if w.n_span > 0 {
+                self.log_rings(LATTICE_WAKE, [&w.x, &w.y, &w.z], w.n_span, &w.gamma)?;
+            }
         }
         if due.get(TopicId::Loads) {
             let ld = &r.loads;
@@ -238,41 +254,98 @@ impl RerunSink {
         Ok(())
     }
 
+    /// A ring lattice ([`rings`]) at `path`, each ring carrying its Gamma.
+    fn log_rings(
+        &self,
+        path: &str,
+        nodes: [&[f64]; 3],
+        cols: u64,
+        gamma: &[f64],
+    ) -> anyhow::Result<()> {
+        self.rec.log(
+            path,
+            &[
+                &rings(nodes, cols, gamma) as &dyn rerun::AsComponents,
+                &gamma_values(gamma),
+            ],
+        )?;
+        Ok(())
+    }
+
     fn log_wake(&self, w: &super::Wake) -> anyhow::Result<()> {
         use entity::*;
-        let peak = w
-            .gamma
-            .iter()
-            .fold(f64::MIN_POSITIVE, |m, g| m.max(g.abs()));
-        let colours = w.gamma.iter().map(|&g| {
-            if g >= 0.0 {
-                rerun::Color::from_rgb(220, 60, 40)
-            } else {
-                rerun::Color::from_rgb(40, 90, 220)
-            }
-        });
+        let peak = peak(&w.gamma);
+        let colours = w.gamma.iter().map(|&g| sign_colour(g));
         let radii = w
             .gamma
             .iter()
             .map(|g| (0.002 + 0.01 * (g.abs() / peak).sqrt()) as f32);
-        // Gamma as a component of the points: hovering a vortex shows it.
-        let gamma = rerun::AnyValues::default().with_component_from_data(
-            GAMMA,
-            std::sync::Arc::new(rerun::external::arrow::array::Float64Array::from(
-                w.gamma.clone(),
-            )),
-        );
         self.rec.log(
             WAKE,
             &[
                 &rerun::Points2D::new(up(&w.x, &w.z))
                     .with_colors(colours)
                     .with_radii(radii) as &dyn rerun::AsComponents,
-                &gamma,
+                &gamma_values(&w.gamma),
             ],
         )?;
         Ok(())
     }
+}
+
+/// The largest |Gamma| (a tiny positive number for none).
+fn peak(gamma: &[f64]) -> f64 {
+    gamma.iter().fold(f64::MIN_POSITIVE, |m, g| m.max(g.abs()))
+}
+
+/// Red for positive (clockwise) circulation, blue for negative.
+fn sign_colour(g: f64) -> rerun::Color {
+    if g >= 0.0 {
+        rerun::Color::from_rgb(220, 60, 40)
+    } else {
+        rerun::Color::from_rgb(40, 90, 220)
+    }
+}
+
+/// Gamma as a component of the logged elements: hovering one shows its strength.
+fn gamma_values(gamma: &[f64]) -> rerun::AnyValues {
+    rerun::AnyValues::default().with_component_from_data(
+        entity::GAMMA,
+        std::sync::Arc::new(rerun::external::arrow::array::Float64Array::from(
+            gamma.to_vec(),
+        )),
+    )
+}
+
+/// The rings of a row-major lattice of `cols` rings a row (nodes x, y, z in rows of
+/// cols + 1, ring (r, c) on nodes (r, c), (r, c + 1), (r + 1, c + 1), (r + 1, c)) as closed
+/// line strips, each coloured by the sign of its strength, fading to grey as it weakens.
+fn rings([x, y, z]: [&[f64]; 3], cols: u64, gamma: &[f64]) -> rerun::LineStrips3D {
+    let cols = cols as usize;
+    let node = |r: usize, c: usize| {
+        let k = r * (cols + 1) + c;
+        [x[k] as f32, y[k] as f32, z[k] as f32]
+    };
+    let strips = (0..gamma.len()).map(|k| {
+        let (r, c) = (k / cols, k % cols);
+        let corners = [
+            node(r, c),
+            node(r, c + 1),
+            node(r + 1, c + 1),
+            node(r + 1, c),
+        ];
+        [corners[0], corners[1], corners[2], corners[3], corners[0]]
+    });
+    let peak = peak(gamma);
+    let colours = gamma.iter().map(|&g| {
+        let f = (g.abs() / peak).sqrt() as f32;
+        let [r, gr, b, _] = sign_colour(g).to_array();
+        let mix = |c: u8| (200.0 + f * (c as f32 - 200.0)) as u8;
+        rerun::Color::from_rgb(mix(r), mix(gr), mix(b))
+    });
+    rerun::LineStrips3D::new(strips)
+        .with_colors(colours)
+        .with_radii([0.002])
 }
 
 /// Points (x, z) as Rerun 2D positions with y = -z (Z up on screen).
@@ -364,11 +437,23 @@ fn layout_with_axes(views: Views, ranges: &BTreeMap<String, (f64, f64)>) -> (Blu
         .zip(&series)
         .filter_map(|((name, _), view)| Some((view_path(view)?, *ranges.get(*name)?)))
         .collect();
+    let flow: ContainerLike =
+        Spatial2DView::new("flow: body and wake (Z up; hover a vortex for Gamma)")
+            .with_origin("/flow")
+            .into();
+    let flow = if views.lattice {
+        let lattice = Spatial3DView::new(
+            "lattice: body panels and wake rings coloured by Gamma (red clockwise)",
+        )
+        .with_origin("/lattice")
+        .into();
+        Vertical::new([flow, lattice]).into()
+    } else {
+        flow
+    };
     let blueprint = Blueprint::new(
         Horizontal::new([
-            Spatial2DView::new("flow: body and wake (Z up; hover a vortex for Gamma)")
-                .with_origin("/flow")
-                .into(),
+            flow,
             Vertical::new(distributions).into(),
             Vertical::new(series).into(),
         ])

@@ -168,7 +168,7 @@ impl Scene {
 /// The body as a scene entity in the lab frame: the midline as a line strip through its
 /// nodes (a 3D lattice adds its surface here as a triangle list).
 fn body(step: &StepRecord) -> SceneUpdate {
-    let b = &step.body;
+    let b = &step.body.section();
     let points =
         b.x.iter()
             .zip(&b.z)
@@ -214,15 +214,39 @@ fn identity() -> Pose {
 /// Fields of a wake point: X, Y (0 in 2D), Z and its circulation Gamma, f64 each.
 const WAKE_FIELDS: [&str; 4] = ["x", "y", "z", "gamma"];
 
+/// Each free vortex as (X, Y, Z, Gamma): in 2D the points at Y = 0; of a 3D wake, each
+/// ring's centre (the mean of its corners) with its strength.
+fn wake_points(w: &crate::record::Wake) -> Vec<[f64; 4]> {
+    if w.n_span == 0 {
+        return (0..w.gamma.len())
+            .map(|k| [w.x[k], 0.0, w.z[k], w.gamma[k]])
+            .collect();
+    }
+    let cols = w.n_span as usize;
+    let mean = |v: &[f64], r: usize, c: usize| {
+        let k = r * (cols + 1) + c;
+        0.25 * (v[k] + v[k + 1] + v[k + cols + 1] + v[k + cols + 2])
+    };
+    (0..w.gamma.len())
+        .map(|k| {
+            let (r, c) = (k / cols, k % cols);
+            [
+                mean(&w.x, r, c),
+                mean(&w.y, r, c),
+                mean(&w.z, r, c),
+                w.gamma[k],
+            ]
+        })
+        .collect()
+}
+
 /// The free vortices as a point cloud in the lab frame, each point carrying its Gamma (colour
 /// the points by `gamma` in the 3D panel).
 fn wake(step: &StepRecord) -> PointCloud {
-    let w = &step.wake;
-    let mut data = Vec::with_capacity(w.x.len() * 8 * WAKE_FIELDS.len());
-    for ((x, z), g) in w.x.iter().zip(&w.z).zip(&w.gamma) {
-        for v in [*x, 0.0, *z, *g] {
-            data.extend_from_slice(&v.to_le_bytes());
-        }
+    let points = wake_points(&step.wake);
+    let mut data = Vec::with_capacity(points.len() * 8 * WAKE_FIELDS.len());
+    for v in points.iter().flatten() {
+        data.extend_from_slice(&v.to_le_bytes());
     }
     PointCloud {
         timestamp: Some(timestamp(step.t())),

@@ -31,6 +31,11 @@ def fields(m):
     return out
 
 
+def without_empty_extras(m, other):
+    """`m` without the fields `other` lacks whose value is empty or zero."""
+    return {k: v for k, v in m.items() if k in other or v not in ([], 0)}
+
+
 def bits(v):
     """A value with its floats as their IEEE 754 bytes (so -0.0 differs from 0.0)."""
     if isinstance(v, list):
@@ -59,6 +64,8 @@ a, enc_a, time_a = read(sys.argv[1])
 b, enc_b, time_b = read(sys.argv[2])
 differ = []
 for (ta, la, ma), (tb, lb, mb) in zip(a, b):
+    # The JSON leaves out the 3D fields of a 2D message (empty, zero); protobuf reads them so.
+    ma, mb = without_empty_extras(ma, mb), without_empty_extras(mb, ma)
     if (ta, la) != (tb, lb) or sorted(ma) != sorted(mb):
         differ.append(f"{ta}@{la} against {tb}@{lb}: fields {sorted(ma)} / {sorted(mb)}")
         continue

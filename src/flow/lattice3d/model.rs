@@ -13,7 +13,7 @@ use crate::case::Case;
 use crate::flow::kernel::Kernel;
 use crate::flow::kernel3d::{RingLattice, Segments};
 use crate::flow::loads::side_velocities;
-use crate::flow::{FlowModel, Impulse, RateHistory, Trial, WakeState, all_finite};
+use crate::flow::{FlowModel, Impulse, RateHistory, Surface, Trial, WakeState, all_finite};
 use crate::kinematics::{BodySamples, Frame};
 use crate::recoil::TrialFrame;
 use crate::{Vec2, Vec3};
@@ -209,6 +209,17 @@ impl LatticeModel {
         Ok(())
     }
 
+    /// The trial's wake rings and strengths: the committed rows with the row shed at the
+    /// trial, or the steady problem's horseshoe legs.
+    fn trial_wake(&self, trial: &LatticeTrial) -> (RingLattice, Vec<f64>) {
+        let lat = &trial.lattice;
+        if self.options.steady {
+            (lat.steady_wake(), lat.te_gamma(&trial.ring_gamma).to_vec())
+        } else {
+            self.wake.lattice(Some(lat.te_nodes()))
+        }
+    }
+
     /// Every committed vortex segment: the body's rings and the wake's.
     fn committed_segments(&self) -> Segments {
         if self.bound.is_empty() {
@@ -356,41 +367,39 @@ impl FlowModel for LatticeModel {
         self.accept(&trial.model)
     }
 
-    /// The wake's ring nodes projected on the centre plane with the strength of the ring
-    /// behind each centre-plane node (the `/wake` message of 2D carries X-Z points only).
+    /// The wake's ring lattice with the row shed at this trial (the steady problem's
+    /// horseshoe legs as one row).
     fn wake(&self, trial: &Trial<LatticeTrial>) -> WakeState {
-        let lat = &trial.model.lattice;
-        let (rings, gamma) = if self.options.steady {
-            (
-                lat.steady_wake(),
-                lat.te_gamma(&trial.model.ring_gamma).to_vec(),
-            )
-        } else {
-            self.wake.lattice(Some(lat.te_nodes()))
-        };
+        let (rings, gamma) = self.trial_wake(&trial.model);
         WakeState {
-            pos: (0..rings.rows)
-                .map(|r| {
-                    let p = rings.node(r + 1, 0);
-                    Vec2::new(p.x, p.z)
-                })
-                .collect(),
-            gamma: (0..rings.rows).map(|r| gamma[r * rings.cols]).collect(),
+            pos: rings.nodes.iter().map(|p| Vec2::new(p.x, p.z)).collect(),
+            y: rings.nodes.iter().map(|p| p.y).collect(),
+            gamma,
+            n_span: self.options.span.n(),
         }
+    }
+
+    /// The panel corners of the half body (the chordwise nodes at every strip edge), the
+    /// collocation points, ring strengths and pressure jump.
+    fn surface(&self, trial: &Trial<LatticeTrial>) -> Option<Surface> {
+        let m = &trial.model;
+        let span = &self.options.span;
+        Some(Surface {
+            n_span: span.n(),
+            nodes: (trial.geom.nodes.iter())
+                .flat_map(|&p| span.y.iter().map(move |&y| at_span(p, y)))
+                .collect(),
+            colloc: m.lattice.colloc.clone(),
+            gamma: m.ring_gamma.clone(),
+            dp: m.ring_dp.clone(),
+        })
     }
 
     fn impulse(&self, trial: &Trial<LatticeTrial>) -> Impulse {
         let lat = &trial.model.lattice;
         let images = self.options.span.mirrored;
         let body = ring_impulse(&lat.rings, &trial.model.ring_gamma, images);
-        let (rings, gamma) = if self.options.steady {
-            (
-                lat.steady_wake(),
-                lat.te_gamma(&trial.model.ring_gamma).to_vec(),
-            )
-        } else {
-            self.wake.lattice(Some(lat.te_nodes()))
-        };
+        let (rings, gamma) = self.trial_wake(&trial.model);
         let wake = ring_impulse(&rings, &gamma, images);
         Impulse {
             linear: body.linear + wake.linear,
