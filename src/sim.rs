@@ -312,7 +312,7 @@ impl<M: FlowModel> Runner<M> {
                 z: zs(&wake.pos),
                 circulation: wake.circulation(),
                 y: wake.y,
-                n_rows: (wake.gamma.len() / wake.n_span.max(1)) as u64,
+                n_rows: wake.gamma.len().checked_div(wake.n_span).unwrap_or(0) as u64,
                 n_span: wake.n_span as u64,
                 gamma: wake.gamma,
             },

@@ -101,13 +101,15 @@ class Recording:
         arrays time by station. Arrays of one length share a dimension, named after the
         topic's arc-length field of that length (`s` nodes, `sc` collocation points), its
         values the coordinate when they do not change; arrays with no such field share
-        `index` (the wake's vortices, oldest first), padded with NaN where the length varies."""
+        `index` (the wake's vortices, oldest first), padded with NaN where the length varies
+        (`index_<width>` when several widths: a 3D wake's nodes and rings)."""
         fields = self.arrays(topic)
         coords = {"t": fields["t"], "step": ("t", fields["step"])}
         groups = {}
+        width = lambda rows: max((len(v) for v in rows), default=0)  # noqa: E731
         for name, value in fields.items():
             if isinstance(value, list):
-                groups.setdefault(None, []).append(name)
+                groups.setdefault(width(value), []).append(name)
             elif value.ndim == 2:
                 groups.setdefault(value.shape[1], []).append(name)
         dims, unnamed = {}, [k for k, names in groups.items() if not set(names) & set(_STATIONS)]
@@ -125,11 +127,10 @@ class Recording:
             if name in coords:
                 continue
             if isinstance(value, list):
-                width = max((len(v) for v in value), default=0)
-                padded = np.full((len(value), width), np.nan)
+                padded = np.full((len(value), width(value)), np.nan)
                 for row, v in zip(padded, value):
                     row[: len(v)] = v
-                data[name] = (("t", dims[None]), padded)
+                data[name] = (("t", dims[width(value)]), padded)
             elif value.ndim == 2:
                 data[name] = (("t", dims[value.shape[1]]), value)
             else:

@@ -165,39 +165,60 @@ impl Scene {
     }
 }
 
-/// The body as a scene entity in the lab frame: the midline as a line strip through its
-/// nodes (a 3D lattice adds its surface here as a triangle list).
+/// The body as a scene entity in the lab frame: the midline (a 3D body's centre section) as a
+/// line strip through its nodes, and a 3D body's panel edges on the half body as a line list.
 fn body(step: &StepRecord) -> SceneUpdate {
-    let b = &step.body.section();
-    let points =
-        b.x.iter()
-            .zip(&b.z)
-            .map(|(&x, &z)| foxglove::messages::Point3 { x, y: 0.0, z })
-            .collect();
-    let midline = LinePrimitive {
-        r#type: line_primitive::Type::LineStrip as i32,
+    let b = &step.body;
+    let section = b.section();
+    let points = (section.x.iter().zip(&section.z))
+        .map(|(&x, &z)| foxglove::messages::Point3 { x, y: 0.0, z })
+        .collect();
+    let line = |r#type: line_primitive::Type, thickness, points, b| LinePrimitive {
+        r#type: r#type as i32,
         pose: Some(identity()),
-        thickness: 3.0,
+        thickness,
         scale_invariant: true,
         points,
         color: Some(Color {
             r: 0.1,
             g: 0.5,
-            b: 0.9,
+            b,
             a: 1.0,
         }),
         ..Default::default()
     };
+    let mut lines = vec![line(line_primitive::Type::LineStrip, 3.0, points, 0.9)];
+    if b.n_span > 0 {
+        let edges = panel_edges(b);
+        lines.push(line(line_primitive::Type::LineList, 1.0, edges, 0.6));
+    }
     SceneUpdate {
         entities: vec![SceneEntity {
             timestamp: Some(timestamp(step.t())),
             frame_id: LAB.into(),
             id: "body".into(),
-            lines: vec![midline],
+            lines,
             ..Default::default()
         }],
         ..Default::default()
     }
+}
+
+/// The edges of a 3D body's panels, pairs of node points: along the span on every node row,
+/// along the chord on every strip edge.
+fn panel_edges(b: &crate::record::Body) -> Vec<foxglove::messages::Point3> {
+    let (rows, cols) = (b.n_chord as usize + 1, b.n_span as usize + 1);
+    let node = |i: usize, j: usize| {
+        let k = i * cols + j;
+        foxglove::messages::Point3 {
+            x: b.x[k],
+            y: b.y[k],
+            z: b.z[k],
+        }
+    };
+    let spanwise = (0..rows).flat_map(|i| (1..cols).flat_map(move |j| [(i, j - 1), (i, j)]));
+    let chordwise = (1..rows).flat_map(|i| (0..cols).flat_map(move |j| [(i - 1, j), (i, j)]));
+    spanwise.chain(chordwise).map(|(i, j)| node(i, j)).collect()
 }
 
 /// The pose of a frame's own origin.
@@ -263,5 +284,54 @@ fn wake(step: &StepRecord) -> PointCloud {
             })
             .collect(),
         data: data.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::{Body, Wake};
+
+    /// One panel of a 3D body (corners (0, 0, 0), (0, 2, 0), (1, 0, 0), (1, 2, 0)): four
+    /// edges; one wake ring on the same corners: one point at its centre with its Gamma.
+    #[test]
+    fn a_lattice_draws_its_panel_edges_and_ring_centres() {
+        let (x, y, z) = (
+            vec![0.0, 0.0, 1.0, 1.0],
+            vec![0.0, 2.0, 0.0, 2.0],
+            vec![0.0; 4],
+        );
+        let body = Body {
+            x: x.clone(),
+            y: y.clone(),
+            z: z.clone(),
+            n_chord: 1,
+            n_span: 1,
+            ..Default::default()
+        };
+        let edges: Vec<[f64; 3]> = panel_edges(&body).iter().map(|p| [p.x, p.y, p.z]).collect();
+        assert_eq!(
+            edges,
+            [
+                [0.0, 0.0, 0.0],
+                [0.0, 2.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [1.0, 2.0, 0.0],
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 2.0, 0.0],
+                [1.0, 2.0, 0.0],
+            ]
+        );
+        let wake = Wake {
+            x,
+            y,
+            z,
+            gamma: vec![0.3],
+            n_rows: 1,
+            n_span: 1,
+            ..Default::default()
+        };
+        assert_eq!(wake_points(&wake), [[0.5, 1.0, 0.0, 0.3]]);
     }
 }
