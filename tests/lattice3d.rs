@@ -252,7 +252,7 @@ fn close(a: f64, b: f64, rel: f64, scale: f64) -> bool {
 /// step), the ring lattice with a row more every step and the nodes and strengths to match;
 /// `/loads` the strip distribution along s_X: strip forces along the normals, equal to the
 /// strip's spanwise-integrated pressure jump over its length, which with the suction sum to
-/// the lift and thrust to 1e-12.
+/// the lift and thrust to 1e-12; `export` writes the wake's nodes.
 #[test]
 fn heave_ar8_recording_holds_the_lattice_its_wake_and_strip_loads() {
     let dir = tempfile::tempdir().unwrap();
@@ -276,7 +276,7 @@ fn heave_ar8_recording_holds_the_lattice_its_wake_and_strip_loads() {
     let span = case.flow.span(case.body.l).unwrap().y;
     let (nc, ns) = (case.body.n, span.len() - 1);
     let (nodes, rings) = ((nc + 1) * (ns + 1), nc * ns);
-    let mut wake_steps = Vec::new();
+    let (mut wake_steps, mut wake_nodes) = (Vec::new(), 0);
     let mut body = Body::default();
     for (topic, step, m) in json {
         match topic.as_str() {
@@ -307,6 +307,7 @@ fn heave_ar8_recording_holds_the_lattice_its_wake_and_strip_loads() {
                 for v in [&w.x, &w.y, &w.z] {
                     assert_eq!(v.len(), n);
                 }
+                wake_nodes += n;
                 assert_eq!(w.section().x.len(), rows);
                 // Row 0 is the trailing-edge rings' aft leg: behind the trailing edge.
                 if rows > 0 {
@@ -361,4 +362,16 @@ fn heave_ar8_recording_holds_the_lattice_its_wake_and_strip_loads() {
         }
     }
     assert_eq!(wake_steps, (1..=25).step_by(5).collect::<Vec<_>>());
+    // The export reads the first wake (no rings yet, its node arrays left out) as empty.
+    let csv = dir.path().join("wake.csv");
+    common::undulate_ok(&[
+        "export",
+        file("json").to_str().unwrap(),
+        "--topic",
+        "/wake:x,y,z",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
+    assert_eq!(rows, wake_nodes);
 }

@@ -4,6 +4,7 @@
 
 use super::reader::Recording;
 use serde_json::{Map, Value};
+use std::borrow::Cow;
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -66,7 +67,7 @@ impl Layout {
             fields.sort_by_key(|c| (c != "step", c != "t", c.clone()));
         }
         for f in &fields {
-            match first.get(f) {
+            match get(first, topic, f).as_deref() {
                 None => {
                     return Err(ExportError(format!(
                         "--fields: topic {topic} has no field '{f}' (fields: {})",
@@ -82,7 +83,9 @@ impl Layout {
                 Some(_) => {}
             }
         }
-        let long = fields.iter().any(|f| first[f].is_array());
+        let long = fields
+            .iter()
+            .any(|f| get(first, topic, f).is_some_and(|v| v.is_array()));
         let layout = Layout {
             topic: topic.clone(),
             fields,
@@ -109,7 +112,7 @@ impl Layout {
         let lengths: BTreeMap<&str, usize> = self
             .fields
             .iter()
-            .filter_map(|f| Some((f.as_str(), msg.get(f)?.as_array()?.len())))
+            .filter_map(|f| Some((f.as_str(), get(msg, &self.topic, f)?.as_array()?.len())))
             .collect();
         let distinct: BTreeSet<usize> = lengths.values().copied().collect();
         if distinct.len() > 1 {
@@ -131,7 +134,7 @@ impl Layout {
         out: &mut csv::Writer<impl Write>,
     ) -> anyhow::Result<()> {
         let field = |f: &str| {
-            msg.get(f).ok_or_else(|| {
+            get(msg, &self.topic, f).ok_or_else(|| {
                 ExportError(format!("a message of {} lacks field '{f}'", self.topic))
             })
         };
@@ -139,16 +142,17 @@ impl Layout {
             let row = self
                 .fields
                 .iter()
-                .map(|f| field(f).map(cell))
+                .map(|f| field(f).map(|v| cell(&v)))
                 .collect::<Result<Vec<_>, _>>()?;
             out.write_record(row)?;
             return Ok(());
         }
-        let (step, t) = (cell(field("step")?), cell(field("t")?));
+        let (step, t) = (field("step")?, field("t")?);
+        let (step, t) = (cell(&step), cell(&t));
         for i in 0..self.elements(msg)? {
             let mut row = vec![step.clone(), t.clone(), i.to_string()];
             for f in self.fields.iter().filter(|f| *f != "step" && *f != "t") {
-                row.push(match field(f)? {
+                row.push(match &*field(f)? {
                     Value::Array(a) => cell(&a[i]),
                     v => cell(v),
                 });
@@ -156,6 +160,14 @@ impl Layout {
             out.write_record(row)?;
         }
         Ok(())
+    }
+}
+
+/// Field `f` of a message of `topic`, or the empty value of one it leaves out when empty.
+fn get<'a>(msg: &'a Map<String, Value>, topic: &str, f: &str) -> Option<Cow<'a, Value>> {
+    match msg.get(f) {
+        Some(v) => Some(Cow::Borrowed(v)),
+        None => super::topics::omitted_value(topic, f).map(Cow::Owned),
     }
 }
 

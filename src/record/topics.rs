@@ -149,6 +149,44 @@ impl TopicId {
     }
 }
 
+/// The value a reader takes for a field `topic`'s messages leave out when empty (the 3D
+/// fields of a 2D message, or of an empty 3D wake): an empty array or zero; None for a
+/// field that is never left out, or no such topic.
+pub fn omitted_value(topic: &str, field: &str) -> Option<serde_json::Value> {
+    static OMITTED: std::sync::OnceLock<Vec<Vec<(String, serde_json::Value)>>> =
+        std::sync::OnceLock::new();
+    let omitted = OMITTED.get_or_init(|| {
+        TOPICS
+            .iter()
+            .map(|t| {
+                let schema: serde_json::Value =
+                    serde_json::from_str(&t.id.schema()).expect("schemas are JSON");
+                let required = schema["required"].as_array().cloned().unwrap_or_default();
+                let properties = schema["properties"]
+                    .as_object()
+                    .cloned()
+                    .unwrap_or_default();
+                properties
+                    .into_iter()
+                    .filter(|(name, _)| !required.iter().any(|r| r == name))
+                    .map(|(name, p)| {
+                        let empty = match p["type"].as_str() {
+                            Some("array") => serde_json::json!([]),
+                            _ => serde_json::json!(0),
+                        };
+                        (name, empty)
+                    })
+                    .collect()
+            })
+            .collect()
+    });
+    let id = TopicId::named(topic)?;
+    omitted[id as usize]
+        .iter()
+        .find(|(name, _)| name == field)
+        .map(|(_, v)| v.clone())
+}
+
 /// The pretty JSON Schema of a message type, as `schemas/` holds it.
 pub fn schema_text<T: JsonSchema>() -> String {
     serde_json::to_string_pretty(&schema_for!(T)).expect("schemas serialise") + "\n"
@@ -378,6 +416,17 @@ mod tests {
             got.sort();
             assert_eq!(got, expect, "{}", t.topic);
         }
+    }
+
+    /// The 3D fields a 2D message leaves out read as empty (zero); the others are never
+    /// left out.
+    #[test]
+    fn omitted_fields_read_as_empty() {
+        assert_eq!(omitted_value("/body", "y"), Some(serde_json::json!([])));
+        assert_eq!(omitted_value("/wake", "n_rows"), Some(serde_json::json!(0)));
+        assert_eq!(omitted_value("/loads", "fz"), Some(serde_json::json!([])));
+        assert_eq!(omitted_value("/body", "x"), None);
+        assert_eq!(omitted_value("/nothing", "y"), None);
     }
 
     #[test]
