@@ -3,8 +3,9 @@
 //!
 //! Rerun's 2D views draw y downwards; the flow view logs y = -Z so that Z points up on
 //! screen. A 3D body's flow view holds its centre plane, and a 3D view its vortex-ring
-//! lattice: the body's panels and the wake's rings, each coloured by its strength. Distributions along the body (dp, skin friction, M) are bar charts over s, time
-//! series are logged as they are; each plot holds one unit. The blueprint has only the views
+//! lattice: the body's panels and the wake's rings, each coloured by its strength.
+//! Distributions along the body (dp, skin friction, M) are bar charts over s, time series are
+//! logged as they are; each plot holds one unit. The blueprint has only the views
 //! the case has; at the end of the run it is sent again with the time-series axes set to the
 //! range of the run without its outliers (the impulsive start's spike).
 
