@@ -132,7 +132,7 @@ impl Lattice {
         for i in 0..n_x {
             for j in 0..n_y {
                 colloc.push(at_span(geom.colloc[i], span.centre(j)));
-                normal.push(at_span(geom.normal[i], 0.0));
+                normal.push(at_span(geom.colloc_normal[i], 0.0));
             }
         }
         Lattice {
