@@ -68,20 +68,38 @@ impl Kernel {
     }
 }
 
-/// Sum of gamma_k (dz, -dx) f(r^2) / 2 pi over the sources, f the core model's 1/r^2 law,
-/// in the order and with the roundings of a term-by-term sum. A vortex induces nothing on
-/// itself (r = 0, where a zero core would divide by zero).
+/// Partial sums the velocity loop keeps apart (vector lanes), as in the 3D kernel.
+const LANES: usize = 4;
+
+/// Sum of gamma_k (dz, -dx) f(r^2) / 2 pi over the sources, f the core model's 1/r^2 law, in
+/// LANES independent partial sums so that the loop vectorises (the same order every time).
+/// A vortex induces nothing on itself (r = 0, where a zero core would divide by zero).
 #[inline(always)]
 fn sum_over(target: Vec2, sources: &[Vec2], gamma: &[f64], f: impl Fn(f64) -> f64) -> Vec2 {
-    let (mut u, mut w) = (0.0, 0.0);
-    for (p, &g) in sources.iter().zip(gamma) {
+    let term = |p: &Vec2, g: f64| {
         let (dx, dz) = (target.x - p.x, target.y - p.y);
         let r2 = dx * dx + dz * dz;
-        let c = if r2 > 0.0 { f(r2) / (2.0 * PI) } else { 0.0 };
-        u += g * (dz * c);
-        w += g * (-dx * c);
+        let c = if r2 > 0.0 { g * f(r2) } else { 0.0 };
+        (dz * c, -dx * c)
+    };
+    let (mut u, mut w) = ([0.0; LANES], [0.0; LANES]);
+    let whole = sources.len().min(gamma.len()) / LANES * LANES;
+    for (p, g) in sources[..whole]
+        .chunks_exact(LANES)
+        .zip(gamma[..whole].chunks_exact(LANES))
+    {
+        for lane in 0..LANES {
+            let (du, dw) = term(&p[lane], g[lane]);
+            u[lane] += du;
+            w[lane] += dw;
+        }
     }
-    Vec2::new(u, w)
+    for (p, &g) in sources[whole..].iter().zip(&gamma[whole..]) {
+        let (du, dw) = term(p, g);
+        u[0] += du;
+        w[0] += dw;
+    }
+    Vec2::new(u.iter().sum(), w.iter().sum()) / (2.0 * PI)
 }
 
 #[cfg(test)]

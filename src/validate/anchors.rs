@@ -391,28 +391,27 @@ pub fn garrick_power(name: &str, overrides: &[String]) -> Vec<Anchor> {
     };
     let (ct, cp) = garrick_for_case(case.body.l, speed, heave, pitch, b, omega);
     let m = period_means(&case);
-    let (resolution, back) = (overrides.join(" "), LINEAR_LIMIT * LINEAR_LIMIT);
+    let what: Vec<&str> = std::iter::once(name)
+        .chain(overrides.iter().map(String::as_str))
+        .collect();
+    let (what, back) = (what.join(" "), LINEAR_LIMIT * LINEAR_LIMIT);
     vec![
         Anchor::relative(
-            format!(
-                "{name} {resolution}, amplitudes / {LINEAR_LIMIT}: mean C_T x {back} against Garrick"
-            ),
+            format!("{what}, amplitudes / {LINEAR_LIMIT}: mean C_T x {back} against Garrick"),
             back * ct,
             back * m.ct,
             0.03,
         ),
         Anchor::relative(
             format!(
-                "{name} {resolution}, amplitudes / {LINEAR_LIMIT}: mean power coefficient x {back} against Garrick"
+                "{what}, amplitudes / {LINEAR_LIMIT}: mean power coefficient x {back} against Garrick"
             ),
             back * cp,
             back * m.cp,
             0.03,
         ),
         Anchor::relative(
-            format!(
-                "{name} {resolution}, amplitudes / {LINEAR_LIMIT}: Froude efficiency against Garrick"
-            ),
+            format!("{what}, amplitudes / {LINEAR_LIMIT}: Froude efficiency against Garrick"),
             ct / cp,
             m.efficiency(),
             0.03,
