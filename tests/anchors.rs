@@ -189,3 +189,23 @@ fn lunate_small_against_lighthill() {
 fn chopra_large_trends() {
     check(&chopra_large());
 }
+
+/// Truncation (issue 16): with the wake cut 3 l behind the trailing edge (`pitch-heave`,
+/// rolling up; about a period of vortices kept), the dropped vortices' impulse keeps being
+/// counted, so the impulse thrust still follows the pressure thrust (2.6% apart over the last
+/// period, against 2.1% untruncated; without the bookkeeping 99.9%: every drop is an impulse
+/// jump), and Kelvin's sum with the dropped circulation stays zero.
+#[test]
+fn truncation_keeps_the_impulse_and_the_circulation_it_drops() {
+    use undulate::validate::anchors::{kelvin, thrust_two_ways};
+    let set = ["wake.rollup=true", "wake.D_T=3.0"];
+    let case = undulate::case::Case::load("pitch-heave", &set.map(String::from)).unwrap();
+    let recs = undulate::sim::run_collect(&case).unwrap();
+    let dropped = recs.last().unwrap().wake.truncated_circulation;
+    println!("circulation dropped by the end: {dropped:.3e}");
+    assert!(dropped.abs() > 1e-3, "the run truncates");
+    let two_ways = thrust_two_ways("pitch-heave", &set);
+    println!("{}: error {:.3e}", two_ways.name, two_ways.error);
+    assert!(two_ways.error < 0.03, "{}", two_ways.error);
+    check(&[kelvin("pitch-heave", &set.map(String::from))]);
+}

@@ -86,6 +86,33 @@ pub struct WakeState {
     pub gamma: Vec<f64>,
     pub y: Vec<f64>,
     pub n_span: usize,
+    /// What the vortices truncated so far carried when they were dropped.
+    pub truncated: Truncated,
+}
+
+/// The circulation and fluid impulse (I_X, I_Z, A as in [`Impulse`]) of the vortices a
+/// truncated wake has dropped, as they were when dropped: the impulse check keeps counting
+/// them, so that dropping them is no force on the body, and Kelvin's sum keeps their
+/// circulation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Truncated {
+    pub circulation: f64,
+    pub impulse: [f64; 3],
+}
+
+impl Truncated {
+    /// Adds the vortices of `gamma` at `at`, dropped now.
+    pub fn add(&mut self, at: &[Vec2], gamma: &[f64]) {
+        let i = Impulse::of_vortices(at, gamma);
+        self.circulation += gamma.iter().sum::<f64>();
+        for (a, b) in self
+            .impulse
+            .iter_mut()
+            .zip([i.linear.x, i.linear.y, i.angular])
+        {
+            *a += b;
+        }
+    }
 }
 
 impl WakeState {

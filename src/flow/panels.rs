@@ -14,7 +14,7 @@ use super::kernel::Kernel;
 use super::loads::{pressure_jump, side_velocities, suction_force, tangential_slip};
 use super::panel2d::{FactoredInfluence, Strengths};
 use super::wake::Wake;
-use super::{FlowModel, Impulse, RateHistory, Trial, WakeState, all_finite};
+use super::{FlowModel, Impulse, RateHistory, Trial, Truncated, WakeState, all_finite};
 use crate::Vec2;
 use crate::beam::PointLoad;
 use crate::body::{Body, BodyGeometry, HydroLoads};
@@ -63,6 +63,9 @@ pub struct PanelModel {
     wake_options: WakeOptions,
     wake: Wake,
     bound_total: f64,
+    /// What the truncation has dropped (issue 16).
+    #[serde(default)]
+    truncated: Truncated,
     history: RateHistory,
     /// The committed bound vortices (for the velocity induced in the field).
     #[serde(with = "crate::serde_points::points")]
@@ -116,6 +119,7 @@ impl PanelModel {
             },
             wake: Wake::default(),
             bound_total: 0.0,
+            truncated: Truncated::default(),
             history: RateHistory::default(),
             bound_at: Vec::new(),
             bound: Vec::new(),
@@ -249,7 +253,8 @@ impl FlowModel for PanelModel {
             self.wake.amalgamate(te, d);
         }
         if let Some(d) = self.wake_options.d_t {
-            self.wake.truncate(te, d);
+            let dropped = self.wake.truncate(te, d);
+            self.truncated.add(&dropped.pos, &dropped.gamma);
         }
         if !all_finite(self.wake.pos.iter().flat_map(|p| p.iter())) {
             return Err("wake vortex position");
@@ -266,6 +271,7 @@ impl FlowModel for PanelModel {
         let mut w = WakeState {
             pos: self.wake.pos.clone(),
             gamma: self.wake.gamma.clone(),
+            truncated: self.truncated,
             ..Default::default()
         };
         if !self.steady {
@@ -286,9 +292,10 @@ impl FlowModel for PanelModel {
             Impulse::of_vortices(&trial.geom.vortices, &trial.gamma),
             Impulse::of_vortices(&wake.pos, &wake.gamma),
         );
+        let [gone_x, gone_z, gone_angular] = self.truncated.impulse;
         let mut impulse = Impulse {
-            linear: bound.linear + free.linear,
-            angular: bound.angular + free.angular,
+            linear: bound.linear + free.linear + Vec2::new(gone_x, gone_z),
+            angular: bound.angular + free.angular + gone_angular,
             ..Impulse::default()
         };
         if !self.wake_options.rollup {

@@ -75,17 +75,20 @@ impl Wake {
         *self = out;
     }
 
-    /// Drops the vortices farther than `d_t` from the trailing edge.
-    pub fn truncate(&mut self, trailing_edge: Vec2, d_t: f64) {
-        let keep: Vec<bool> = self
-            .pos
-            .iter()
-            .map(|p| (p - trailing_edge).norm() <= d_t)
-            .collect();
-        let mut k = keep.iter();
-        self.pos.retain(|_| *k.next().unwrap());
-        let mut k = keep.iter();
-        self.gamma.retain(|_| *k.next().unwrap());
+    /// Drops the vortices farther than `d_t` from the trailing edge, and returns them.
+    pub fn truncate(&mut self, trailing_edge: Vec2, d_t: f64) -> Wake {
+        let mut kept = Wake::default();
+        let mut dropped = Wake::default();
+        for (&p, &g) in self.pos.iter().zip(&self.gamma) {
+            let to = if (p - trailing_edge).norm() <= d_t {
+                &mut kept
+            } else {
+                &mut dropped
+            };
+            to.shed(p, g);
+        }
+        *self = kept;
+        dropped
     }
 }
 
@@ -105,8 +108,9 @@ mod tests {
         w.amalgamate(Vec2::zeros(), 2.0);
         assert_eq!(w.gamma, vec![4.0, -2.0, -1.0, -1.0]);
         assert!((w.pos[0] - Vec2::new(10.75, 0.0)).norm() < 1e-14);
-        w.truncate(Vec2::zeros(), 11.0);
+        let dropped = w.truncate(Vec2::zeros(), 11.0);
         assert_eq!(w.gamma, vec![4.0, -1.0, -1.0]);
+        assert_eq!(dropped.gamma, vec![-2.0]);
     }
 
     /// A pair of equal co-rotating vortices orbits its centre at angular speed Gamma/(pi d^2).

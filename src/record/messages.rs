@@ -120,6 +120,23 @@ pub struct Wake {
     /// 3D: number of rings per row (the half body's strips); 0 in 2D.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub n_span: u64,
+    /// With truncation (`wake.D_T`): the circulation of the vortices dropped so far (Kelvin:
+    /// bound + `circulation` + this = 0); 0 and left out without.
+    #[serde(default, skip_serializing_if = "is_nought")]
+    pub truncated_circulation: f64,
+    /// With truncation: the fluid impulse in X and Z and the angular impulse the dropped
+    /// vortices carried when dropped, which `/loads` `*_impulse` keep counting (so that a drop
+    /// is no force); 0 and left out without.
+    #[serde(default, skip_serializing_if = "is_nought")]
+    pub truncated_impulse_x: f64,
+    #[serde(default, skip_serializing_if = "is_nought")]
+    pub truncated_impulse_z: f64,
+    #[serde(default, skip_serializing_if = "is_nought")]
+    pub truncated_angular_impulse: f64,
+}
+
+fn is_nought(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Wake {
@@ -374,7 +391,7 @@ macro_rules! floats {
 }
 
 floats!(Body; t; s, x, z, xc, zc, sc, nx, nz, u, w, y, yc);
-floats!(Wake; t, circulation; x, z, gamma, y);
+floats!(Wake; t, circulation, truncated_circulation, truncated_impulse_x, truncated_impulse_z, truncated_angular_impulse; x, z, gamma, y);
 floats!(Loads; t, lift, thrust, drag_x, drag_z, suction, moment, cl, ct, inertia_x, inertia_z, inertia_moment, thrust_impulse, lift_impulse, moment_impulse, power; sc, dp, gamma, fx, fz, ring_dp, ring_gamma);
 floats!(Recoil; t, r_x, r_x_dot, r_z, theta, r_z_dot, theta_dot, residual_x, residual_z, residual_moment; );
 floats!(Drag; t, total, cd; s, upper, lower, e_upper, e_lower, edge_upper, edge_lower);

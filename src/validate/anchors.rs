@@ -687,19 +687,20 @@ pub fn recoil_balance() -> (Vec<Anchor>, Vec<StepRecord>) {
     (anchors, recs)
 }
 
-/// Kelvin's theorem in a full run (roll-up, amalgamation, recoil): the total circulation,
-/// bound plus free, stays zero, on the scale of the largest bound circulation of the run.
+/// Kelvin's theorem in a full run (roll-up, amalgamation, truncation, recoil): the total
+/// circulation, bound plus free plus truncated, stays zero, on the scale of the largest bound
+/// circulation of the run.
 pub fn kelvin(name: &str, overrides: &[String]) -> Anchor {
     let recs = run(&load(name, overrides));
     let bound = |r: &StepRecord| r.loads.gamma.iter().sum::<f64>();
     let scale = recs.iter().map(|r| bound(r).abs()).fold(0.0, f64::max);
     let worst = recs
         .iter()
-        .map(|r| (bound(r) + r.wake.circulation).abs())
+        .map(|r| (bound(r) + r.wake.circulation + r.wake.truncated_circulation).abs())
         .fold(0.0, f64::max)
         / scale;
     Anchor::new(
-        format!("{name}: Kelvin, max |bound + wake circulation| / max |bound|"),
+        format!("{name}: Kelvin, max |bound + wake + truncated circulation| / max |bound|"),
         0.0,
         worst,
         worst,

@@ -378,6 +378,7 @@ impl FlowModel for LatticeModel {
             y: rings.nodes.iter().map(|p| p.y).collect(),
             gamma,
             n_span: self.options.span.n(),
+            ..Default::default()
         }
     }
 
