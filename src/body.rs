@@ -81,7 +81,7 @@ impl Body {
 }
 
 /// The vector turned a quarter anticlockwise in the X-Z plane, (x, z) -> (-z, x).
-fn quarter_turn(v: Vec2) -> Vec2 {
+pub fn quarter_turn(v: Vec2) -> Vec2 {
     Vec2::new(-v.y, v.x)
 }
 

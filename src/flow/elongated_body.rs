@@ -20,7 +20,7 @@ use super::{FlowModel, Impulse, RateHistory, Trial, WakeState};
 use crate::Vec2;
 use crate::beam::PointLoad;
 use crate::body::wedge;
-use crate::body::{Body, BodyGeometry, HydroLoads};
+use crate::body::{Body, BodyGeometry, HydroLoads, quarter_turn};
 use crate::case::{Case, CaseError};
 use crate::kinematics::BodySamples;
 use crate::recoil::TrialFrame;
@@ -133,7 +133,7 @@ impl FlowModel for ElongatedBody {
         let flux: Vec<Vec2> = (0..=n)
             .map(|i| {
                 let tau = rotate(frame.now.theta, step.tangent[i]);
-                let normal = Vec2::new(-tau.y, tau.x);
+                let normal = quarter_turn(tau);
                 let v = geom.node_motion[i].vel;
                 let (u, w) = (v.dot(&tau), v.dot(&normal));
                 let m = self.m_nodes[i];

@@ -14,7 +14,7 @@ pub mod panels;
 pub mod treecode;
 pub mod wake;
 
-use crate::body::{Body, BodyGeometry, HydroLoads};
+use crate::body::{Body, BodyGeometry, HydroLoads, quarter_turn};
 use crate::boundary_layer::body::Sides;
 use crate::kinematics::BodySamples;
 use crate::recoil::TrialFrame;
@@ -66,7 +66,7 @@ impl Impulse {
         at.iter()
             .zip(gamma)
             .fold(Impulse::default(), |acc, (p, &g)| Impulse {
-                linear: acc.linear + g * Vec2::new(-p.y, p.x),
+                linear: acc.linear + g * quarter_turn(*p),
                 angular: acc.angular - 0.5 * g * p.norm_squared(),
                 ..acc
             })

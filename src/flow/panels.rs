@@ -17,7 +17,7 @@ use super::wake::Wake;
 use super::{FlowModel, Impulse, RateHistory, Trial, Truncated, WakeState, all_finite};
 use crate::Vec2;
 use crate::beam::PointLoad;
-use crate::body::{Body, BodyGeometry, HydroLoads};
+use crate::body::{Body, BodyGeometry, HydroLoads, quarter_turn};
 use crate::case::Case;
 use crate::kinematics::{BodySamples, Frame, PointMotion};
 use crate::recoil::TrialFrame;
@@ -81,6 +81,7 @@ pub struct PanelStep {
     influence: FactoredInfluence,
     t_shed: f64,
     shed_edge: PointMotion,
+    t_kept: f64,
     kept_edge: PointMotion,
 }
 
@@ -95,11 +96,12 @@ pub struct PanelTrial {
 }
 
 impl PanelModel {
-    /// The committed wake with the trial's shed vortex where it is kept.
-    fn wake_with_kept(&self, trial: &PanelTrial) -> Wake {
+    /// The committed wake with the trial's shed vortex at `at` (where it stood in the solve,
+    /// or where it is kept).
+    fn wake_with_newest(&self, trial: &PanelTrial, at: Vec2) -> Wake {
         let mut w = self.wake.clone();
         if !self.steady {
-            w.shed(trial.kept_at, trial.strengths.shed);
+            w.shed(at, trial.strengths.shed);
         }
         w
     }
@@ -138,9 +140,11 @@ impl FlowModel for PanelModel {
             &self.kernel,
         );
         let t_shed = samples.t - self.wake_options.k * self.dt;
+        let t_kept = samples.t - KEPT * self.dt;
         PanelStep {
             shed_edge: body.midline.h(body.length, t_shed),
-            kept_edge: body.midline.h(body.length, samples.t - KEPT * self.dt),
+            kept_edge: body.midline.h(body.length, t_kept),
+            t_kept,
             samples,
             influence,
             t_shed,
@@ -165,8 +169,7 @@ impl FlowModel for PanelModel {
         } else {
             let shed_frame = frame.before(self.wake_options.k);
             let shed_at = shed_frame.apply(step.t_shed, step.shed_edge).pos;
-            let t_kept = samples.t - KEPT * self.dt;
-            let kept_at = frame.before(KEPT).apply(t_kept, step.kept_edge).pos;
+            let kept_at = frame.before(KEPT).apply(step.t_kept, step.kept_edge).pos;
             let s =
                 influence.solve_unsteady(&geom, &self.kernel, &wake_vel, shed_at, self.bound_total);
             for (v, &c) in wake_vel.iter_mut().zip(&geom.colloc) {
@@ -268,17 +271,13 @@ impl FlowModel for PanelModel {
     /// The wake as the step's solve saw it: the shed vortex where it stood, a fraction k of
     /// the step behind the trailing edge (the recorded flow meets the boundary condition).
     fn wake(&self, trial: &Trial<PanelTrial>) -> WakeState {
-        let mut w = WakeState {
-            pos: self.wake.pos.clone(),
-            gamma: self.wake.gamma.clone(),
+        let w = self.wake_with_newest(&trial.model, trial.model.shed_at);
+        WakeState {
+            pos: w.pos,
+            gamma: w.gamma,
             truncated: self.truncated,
             ..Default::default()
-        };
-        if !self.steady {
-            w.pos.push(trial.model.shed_at);
-            w.gamma.push(trial.model.strengths.shed);
         }
-        w
     }
 
     /// Bound and free vorticity, the shed vortex where it is kept (so that the move from
@@ -287,7 +286,7 @@ impl FlowModel for PanelModel {
     /// Gamma_k J(u_k) (u_k the local velocity at wake vortex k, J the quarter turn), is not
     /// the body's: the impulse carries minus it and its moment as its `flux` (issue 16).
     fn impulse(&self, trial: &Trial<PanelTrial>) -> Impulse {
-        let wake = self.wake_with_kept(&trial.model);
+        let wake = self.wake_with_newest(&trial.model, trial.model.kept_at);
         let (bound, free) = (
             Impulse::of_vortices(&trial.geom.vortices, &trial.gamma),
             Impulse::of_vortices(&wake.pos, &wake.gamma),
@@ -306,7 +305,7 @@ impl FlowModel for PanelModel {
             let bound_at = &trial.geom.vortices;
             let u = wake.velocities(&self.kernel, bound_at);
             for ((y, u), &g) in bound_at.iter().zip(u).zip(&trial.gamma) {
-                impulse.flux += g * Vec2::new(-u.y, u.x);
+                impulse.flux += g * quarter_turn(u);
                 impulse.flux_moment -= g * y.dot(&u);
             }
         }
