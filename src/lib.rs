@@ -26,6 +26,7 @@ pub mod sim;
 pub mod spline;
 pub mod summary;
 pub mod sweep;
+pub mod table;
 pub mod validate;
 
 /// A point or vector in the X-Z plane (X streamwise, Z lateral).

@@ -12,7 +12,7 @@ use undulate::case::{BUILTIN, Case, CaseError};
 use undulate::field::output::Field;
 use undulate::field::{FrameKind, GridSpec, Sampling, Snapshot, StepSelector};
 use undulate::piv::cli::{InputError, PivCommand};
-use undulate::record::export::{ExportError, Selection};
+use undulate::record::export::{ExportError, Format as ExportFormat, Selection};
 use undulate::record::mcap_sink::{McapSink, WriteFailed};
 use undulate::record::reader::{ReadError, Recording};
 use undulate::record::topics::Encoding;
@@ -110,8 +110,8 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Write topics as CSV: scalar fields one row per step; with array fields the long
-    /// format, one row per element (step, t, index, fields).
+    /// Write topics as CSV or Parquet: scalar fields one row per step; with array fields the
+    /// long format, one row per element (step, t, index, fields).
     Export {
         file: PathBuf,
         /// A topic, or a topic and its fields: /loads or /loads:t,cl,dp (repeatable).
@@ -124,13 +124,13 @@ enum Command {
         /// Comma-separated field names of the one topic [default: every scalar field].
         #[arg(long, value_delimiter = ',')]
         fields: Vec<String>,
-        /// Output file for one topic; a directory (one TOPIC.csv each) for several
-        /// [default: standard output, one topic].
+        /// Output file for one topic; a directory (one TOPIC.csv or TOPIC.parquet each) for
+        /// several [default: standard output, one topic, CSV only].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// CSV output (the only format so far).
-        #[arg(long, default_value_t = true)]
-        csv: bool,
+        /// Table format: CSV, or Parquet (typed columns: floats DOUBLE, step and index INT64).
+        #[arg(long, value_enum, default_value_t)]
+        format: ExportFormat,
     },
     /// Regenerate the JSON Schemas and .proto files of the message types.
     Schemas {
@@ -524,7 +524,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
             topics,
             fields,
             out,
-            csv: _,
+            format,
         } => {
             let mut topics = topics
                 .iter()
@@ -544,7 +544,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                 not_an_input("--out", out, std::slice::from_ref(&file))?;
             }
             let rec = open_recording(&file)?;
-            match undulate::record::export::export(&rec, &topics, out.as_deref()) {
+            match undulate::record::export::export(&rec, &topics, out.as_deref(), format) {
                 Err(e) if is_broken_pipe(&e) => Ok(ExitCode::SUCCESS),
                 Err(e) if e.downcast_ref::<ExportError>().is_some() => {
                     Err(UsageError(format!("{e:#}")).into())

@@ -100,7 +100,8 @@ fn run_writes_a_recording_that_reads_back() {
         "/loads",
         "--fields",
         "t,cl,ct",
-        "--csv",
+        "--format",
+        "csv",
     ]);
     let csv = String::from_utf8_lossy(&o.stdout);
     let lines: Vec<&str> = csv.lines().collect();
@@ -196,7 +197,6 @@ fn python_reads_the_drag_and_beam_topics() {
         "/drag",
         "--fields",
         "step,cd,backflow",
-        "--csv",
     ]);
     let csv = String::from_utf8_lossy(&o.stdout);
     assert!(

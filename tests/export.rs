@@ -1,5 +1,6 @@
 //! `undulate export` (issue 13, item 7): array fields in long format read back to the
-//! recorded numbers, strings quoted, several topics in one call, bad selections refused.
+//! recorded numbers, strings quoted, several topics in one call, Parquet holding the CSV's
+//! table with typed columns, bad selections refused.
 
 mod common;
 
@@ -133,6 +134,86 @@ fn strings_are_quoted() {
             ["1", "0.5", "1", note, "2.5"]
         ]
     );
+}
+
+/// `--format parquet`: pandas (pyarrow) reads each table with the CSV export's columns and
+/// the same numbers bit for bit; step and index are integers, booleans booleans, strings
+/// strings; Parquet to standard output is refused with exit code 2.
+#[test]
+fn parquet_holds_the_csv_table_with_typed_columns() {
+    if !common::required(common::python_has("pyarrow"), "pyarrow") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let file = recording(dir.path());
+    let notes = dir.path().join("notes.mcap");
+    let mut mcap = McapFile::create(
+        &notes,
+        &[Channel::json("/notes", "notes", "{\"type\": \"object\"}")],
+        ("case", BTreeMap::new()),
+    )
+    .unwrap();
+    for (step, flag) in [(1, true), (2, false)] {
+        let msg = serde_json::json!({"step": step, "t": 0.5 * step as f64, "note": "a, \"b\"", "flag": flag});
+        mcap.write(0, 0.5, msg.to_string().as_bytes()).unwrap();
+    }
+    mcap.finish().unwrap();
+    let selections = ["/loads:sc,dp,gamma,cl", "/body:s,x", "/recoil"];
+    let (pq, csv) = (dir.path().join("pq"), dir.path().join("csv"));
+    for (format, out) in [("parquet", &pq), ("csv", &csv)] {
+        let mut args = vec!["export", file.to_str().unwrap()];
+        for s in selections {
+            args.extend(["--topic", s]);
+        }
+        args.extend(["--format", format, "--out", out.to_str().unwrap()]);
+        undulate_ok(&args);
+        let to = out.join(format!("notes.{format}"));
+        undulate_ok(&[
+            "export",
+            notes.to_str().unwrap(),
+            "--topic",
+            "/notes",
+            "--format",
+            format,
+            "--out",
+            to.to_str().unwrap(),
+        ]);
+    }
+    let o = std::process::Command::new("python3")
+        .args([
+            "tests/python/read_parquet.py",
+            pq.to_str().unwrap(),
+            csv.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for (table, rows) in [
+        ("loads", 20 * 40),
+        ("body", 20 * 41),
+        ("recoil", 20),
+        ("notes", 2),
+    ] {
+        assert_eq!(r[table]["rows"], rows, "{r}");
+        assert_eq!(r[table]["same"], true, "{table}: {r}");
+    }
+    let types = |t: &str| r[t]["dtypes"].clone();
+    assert_eq!(types("loads")["step"], "int64", "{r}");
+    assert_eq!(types("loads")["index"], "int64", "{r}");
+    assert_eq!(types("loads")["dp"], "float64", "{r}");
+    assert_eq!(types("notes")["flag"], "bool", "{r}");
+    assert_ne!(types("notes")["note"], "float64", "{r}");
+    let o = undulate(&[
+        "export",
+        file.to_str().unwrap(),
+        "--topic",
+        "/loads",
+        "--format",
+        "parquet",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && err.contains("--out"), "{err}");
 }
 
 /// Two topics in one call write one file each, the same bytes as one topic a call.

@@ -1,8 +1,9 @@
-//! `undulate export`: topics of a recording as CSV tables. Scalar fields give one row per
-//! recorded step; a selection with array fields gives the long format, one row per element
-//! (step, t, index, then the fields; scalars repeat along the elements).
+//! `undulate export`: topics of a recording as CSV or Parquet tables. Scalar fields give one
+//! row per recorded step; a selection with array fields gives the long format, one row per
+//! element (step, t, index, then the fields; scalars repeat along the elements).
 
 use super::reader::Recording;
+use crate::table::{Column, ParquetFile, Table};
 use serde_json::{Map, Value};
 use std::borrow::Cow;
 use std::collections::{BTreeMap, BTreeSet};
@@ -50,11 +51,13 @@ struct Layout {
     fields: Vec<String>,
     /// Whether the table is in long format (some selected field is an array).
     long: bool,
+    /// The columns' types (empty), in [`Layout::header`]'s order, from the first message.
+    columns: Vec<Column>,
 }
 
 impl Layout {
     /// The fields of `selection` checked against a message of its topic.
-    fn new(selection: &Selection, first: &Map<String, Value>) -> Result<Self, ExportError> {
+    fn new(selection: &Selection, first: &Map<String, Value>) -> anyhow::Result<Self> {
         let topic = &selection.topic;
         let mut fields = selection.fields.clone();
         if fields.is_empty() {
@@ -72,13 +75,15 @@ impl Layout {
                     return Err(ExportError(format!(
                         "--fields: topic {topic} has no field '{f}' (fields: {})",
                         first.keys().cloned().collect::<Vec<_>>().join(", ")
-                    )));
+                    ))
+                    .into());
                 }
                 Some(Value::Object(_)) => {
                     return Err(ExportError(format!(
                         "--fields: field '{f}' of {topic} is an object; export writes numbers, \
                          booleans, strings and arrays of them"
-                    )));
+                    ))
+                    .into());
                 }
                 Some(_) => {}
             }
@@ -86,12 +91,25 @@ impl Layout {
         let long = fields
             .iter()
             .any(|f| get(first, topic, f).is_some_and(|v| v.is_array()));
-        let layout = Layout {
+        let mut layout = Layout {
             topic: topic.clone(),
             fields,
             long,
+            columns: Vec::new(),
         };
         layout.elements(first)?;
+        let mut columns = Vec::new();
+        layout.each_row(first, |cells| {
+            if columns.is_empty() {
+                columns = cells.iter().map(|v| column_of(v)).collect();
+            }
+            Ok(())
+        })?;
+        // A first message without rows (empty arrays): numbers.
+        layout.columns = match columns.is_empty() {
+            true => vec![Column::Number(Vec::new()); layout.header().len()],
+            false => columns,
+        };
         Ok(layout)
     }
 
@@ -127,11 +145,11 @@ impl Layout {
         Ok(distinct.first().copied().unwrap_or(1))
     }
 
-    /// Writes the rows of one message.
-    fn write(
+    /// Calls `row` with each row of one message, its cells in [`Layout::header`]'s order.
+    fn each_row(
         &self,
         msg: &Map<String, Value>,
-        out: &mut csv::Writer<impl Write>,
+        mut row: impl FnMut(&[&Value]) -> anyhow::Result<()>,
     ) -> anyhow::Result<()> {
         let field = |f: &str| {
             get(msg, &self.topic, f).ok_or_else(|| {
@@ -139,27 +157,167 @@ impl Layout {
             })
         };
         if !self.long {
-            let row = self
+            let values = self
                 .fields
                 .iter()
-                .map(|f| field(f).map(|v| cell(&v)))
+                .map(|f| field(f))
                 .collect::<Result<Vec<_>, _>>()?;
-            out.write_record(row)?;
-            return Ok(());
+            return row(&values.iter().map(|v| &**v).collect::<Vec<_>>());
         }
         let (step, t) = (field("step")?, field("t")?);
-        let (step, t) = (cell(&step), cell(&t));
+        let rest = self
+            .fields
+            .iter()
+            .filter(|f| *f != "step" && *f != "t")
+            .map(|f| field(f))
+            .collect::<Result<Vec<_>, _>>()?;
         for i in 0..self.elements(msg)? {
-            let mut row = vec![step.clone(), t.clone(), i.to_string()];
-            for f in self.fields.iter().filter(|f| *f != "step" && *f != "t") {
-                row.push(match &*field(f)? {
-                    Value::Array(a) => cell(&a[i]),
-                    v => cell(v),
-                });
-            }
-            out.write_record(row)?;
+            let index = Value::from(i);
+            let mut cells = vec![&*step, &*t, &index];
+            cells.extend(rest.iter().map(|v| match &**v {
+                Value::Array(a) => &a[i],
+                v => v,
+            }));
+            row(&cells)?;
         }
         Ok(())
+    }
+}
+
+/// The format `export` writes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// CSV: numbers as JSON writes them (they read back to the same f64), booleans as 0/1.
+    #[default]
+    Csv,
+    /// Parquet: floats as DOUBLE, integers (step, index, counts) as INT64, booleans as
+    /// BOOLEAN, strings as UTF-8; a row group every [`ROW_GROUP`] rows.
+    Parquet,
+}
+
+impl Format {
+    fn extension(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Parquet => "parquet",
+        }
+    }
+}
+
+/// Rows of a Parquet row group: a long table is written in pieces, never held whole.
+pub const ROW_GROUP: usize = 1 << 20;
+
+/// Where one table's rows go.
+enum TableOut {
+    Csv(csv::Writer<Box<dyn Write>>),
+    Parquet(ParquetTable),
+}
+
+/// A Parquet table being written: the rows of the current row group.
+struct ParquetTable {
+    topic: String,
+    file: ParquetFile,
+    rows: Table,
+}
+
+impl ParquetTable {
+    fn new(file: std::fs::File, layout: &Layout) -> anyhow::Result<Self> {
+        let rows = Table {
+            names: layout.header().into_iter().map(String::from).collect(),
+            columns: layout.columns.clone(),
+        };
+        let name = layout.topic.trim_start_matches('/').replace('/', "_");
+        Ok(ParquetTable {
+            topic: layout.topic.clone(),
+            file: ParquetFile::create(file, &name, &rows)?,
+            rows,
+        })
+    }
+
+    /// Appends a row, a row group written every [`ROW_GROUP`] rows.
+    fn push(&mut self, cells: &[&Value]) -> anyhow::Result<()> {
+        for ((column, v), name) in self
+            .rows
+            .columns
+            .iter_mut()
+            .zip(cells)
+            .zip(&self.rows.names)
+        {
+            let fits = match (column, v) {
+                (Column::Number(c), Value::Number(n)) => n.as_f64().map(|x| c.push(Some(x))),
+                (Column::Integer(c), Value::Number(n)) => n.as_i64().map(|x| c.push(x)),
+                (Column::Boolean(c), Value::Bool(b)) => {
+                    c.push(*b);
+                    Some(())
+                }
+                (Column::Text(c), Value::String(s)) => {
+                    c.push(s.clone());
+                    Some(())
+                }
+                _ => None,
+            };
+            if fits.is_none() {
+                return Err(ExportError(format!(
+                    "field '{name}' of {} changes type between messages ({v}); export it as CSV",
+                    self.topic
+                ))
+                .into());
+            }
+        }
+        if self.rows.len() >= ROW_GROUP {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Writes the rows held as a row group.
+    fn flush(&mut self) -> anyhow::Result<()> {
+        if !self.rows.is_empty() {
+            self.file.write(&self.rows)?;
+            for c in &mut self.rows.columns {
+                *c = c.cleared();
+            }
+        }
+        Ok(())
+    }
+
+    fn close(mut self) -> anyhow::Result<()> {
+        self.flush()?;
+        self.file.close()
+    }
+}
+
+impl TableOut {
+    fn header(&mut self, layout: &Layout) -> anyhow::Result<()> {
+        if let TableOut::Csv(w) = self {
+            w.write_record(layout.header())?;
+        }
+        Ok(())
+    }
+
+    fn row(&mut self, cells: &[&Value]) -> anyhow::Result<()> {
+        match self {
+            TableOut::Csv(w) => Ok(w.write_record(cells.iter().map(|v| cell(v)))?),
+            TableOut::Parquet(p) => p.push(cells),
+        }
+    }
+
+    fn finish(self) -> anyhow::Result<()> {
+        match self {
+            TableOut::Csv(mut w) => Ok(w.flush()?),
+            TableOut::Parquet(p) => p.close(),
+        }
+    }
+}
+
+/// An empty column of the type of value `v`: floats as numbers, integers (step, index,
+/// counts), booleans and strings as their own.
+fn column_of(v: &Value) -> Column {
+    match v {
+        Value::Number(n) if !n.is_f64() => Column::Integer(Vec::new()),
+        Value::Bool(_) => Column::Boolean(Vec::new()),
+        Value::String(_) => Column::Text(Vec::new()),
+        _ => Column::Number(Vec::new()),
     }
 }
 
@@ -181,9 +339,14 @@ fn cell(v: &Value) -> String {
     }
 }
 
-/// The file name of a topic's table in an output directory: `/loads` -> `loads.csv`.
-pub fn file_name(topic: &str) -> String {
-    format!("{}.csv", topic.trim_start_matches('/').replace('/', "_"))
+/// The file name of a topic's table in an output directory: `/loads` -> `loads.csv` (or
+/// `loads.parquet`).
+pub fn file_name(topic: &str, format: Format) -> String {
+    format!(
+        "{}.{}",
+        topic.trim_start_matches('/').replace('/', "_"),
+        format.extension()
+    )
 }
 
 /// Checks every selection against the recording (its topics, the fields of each topic's
@@ -222,7 +385,7 @@ fn layouts(rec: &Recording, selections: &[Selection]) -> anyhow::Result<Vec<Layo
     }
     selections
         .iter()
-        .map(|s| Ok(Layout::new(s, &firsts[&s.topic])?))
+        .map(|s| Layout::new(s, &firsts[&s.topic]))
         .collect()
 }
 
@@ -231,16 +394,15 @@ fn layouts(rec: &Recording, selections: &[Selection]) -> anyhow::Result<Vec<Layo
 #[error("every selected topic seen")]
 struct AllSeen;
 
-/// Writes each table into its writer of `outs` (in order) in one walk of the recording;
+/// Writes each table into its output of `outs` (in order) in one walk of the recording;
 /// returns the number of messages written per table.
-fn write_tables<W: Write>(
+fn write_tables(
     rec: &Recording,
     layouts: &[Layout],
-    outs: Vec<W>,
+    mut outs: Vec<TableOut>,
 ) -> anyhow::Result<Vec<u64>> {
-    let mut writers: Vec<csv::Writer<W>> = outs.into_iter().map(csv::Writer::from_writer).collect();
-    for (layout, w) in layouts.iter().zip(&mut writers) {
-        w.write_record(layout.header())?;
+    for (layout, out) in layouts.iter().zip(&mut outs) {
+        out.header(layout)?;
     }
     let mut rows = vec![0; layouts.len()];
     rec.for_each_message(|topic, _, json| {
@@ -249,31 +411,45 @@ fn write_tables<W: Write>(
                 let obj = json
                     .as_object()
                     .ok_or_else(|| anyhow::anyhow!("a message on {topic} is not a JSON object"))?;
-                layout.write(obj, &mut writers[i])?;
+                layout.each_row(obj, |cells| outs[i].row(cells))?;
                 rows[i] += 1;
             }
         }
         Ok(())
     })?;
-    for w in &mut writers {
-        w.flush()?;
+    for out in outs {
+        out.finish()?;
     }
     Ok(rows)
 }
 
-/// Exports the selections, checked against the recording before anything is written: one
-/// to `out` or standard output, several into the directory `out` (one [`file_name`] per
-/// topic). Files are written beside their paths and renamed when all are whole. Returns the
-/// number of messages written per selection.
+/// Exports the selections in `format`, checked against the recording before anything is
+/// written: one to `out` or (CSV only) standard output, several into the directory `out`
+/// (one [`file_name`] per topic). Files are written beside their paths and renamed when all
+/// are whole. Returns the number of messages written per selection.
 pub fn export(
     rec: &Recording,
     selections: &[Selection],
     out: Option<&Path>,
+    format: Format,
 ) -> anyhow::Result<Vec<u64>> {
     let paths: Vec<PathBuf> = match (selections, out) {
-        ([_], None) => {
+        ([_], None) if format == Format::Csv => {
             let layouts = layouts(rec, selections)?;
-            return write_tables(rec, &layouts, vec![std::io::stdout().lock()]);
+            let stdout: Box<dyn Write> = Box::new(std::io::stdout().lock());
+            return write_tables(
+                rec,
+                &layouts,
+                vec![TableOut::Csv(csv::Writer::from_writer(stdout))],
+            );
+        }
+        (_, None) if format == Format::Parquet => {
+            return Err(ExportError(
+                "--out: Parquet is written to a file (--out FILE.parquet) or, for several \
+                 topics, a directory (--out DIR)"
+                    .into(),
+            )
+            .into());
         }
         ([_], Some(file)) => vec![file.to_path_buf()],
         (_, None) => {
@@ -284,7 +460,7 @@ pub fn export(
         }
         (_, Some(dir)) => selections
             .iter()
-            .map(|s| dir.join(file_name(&s.topic)))
+            .map(|s| dir.join(file_name(&s.topic, format)))
             .collect(),
     };
     let distinct: BTreeSet<&PathBuf> = paths.iter().collect();
@@ -299,18 +475,27 @@ pub fn export(
     }
     let partial: Vec<PathBuf> = paths
         .iter()
-        .map(|p| p.with_extension("csv.partial"))
+        .map(|p| p.with_extension(format!("{}.partial", format.extension())))
         .collect();
     let result = partial
         .iter()
-        .map(|p| {
-            std::fs::File::create(p)
-                .map(std::io::BufWriter::new)
+        .zip(&layouts)
+        .map(|(p, layout)| match format {
+            Format::Csv => std::fs::File::create(p)
+                .map(|f| {
+                    let w: Box<dyn Write> = Box::new(std::io::BufWriter::new(f));
+                    TableOut::Csv(csv::Writer::from_writer(w))
+                })
+                .map_err(|e| {
+                    ExportError(format!("--out: cannot write {}: {e}", p.display())).into()
+                }),
+            Format::Parquet => std::fs::File::create(p)
                 .map_err(|e| ExportError(format!("--out: cannot write {}: {e}", p.display())))
+                .map_err(anyhow::Error::from)
+                .and_then(|f| Ok(TableOut::Parquet(ParquetTable::new(f, layout)?))),
         })
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(anyhow::Error::from)
-        .and_then(|files| write_tables(rec, &layouts, files));
+        .collect::<anyhow::Result<Vec<_>>>()
+        .and_then(|outs| write_tables(rec, &layouts, outs));
     for (from, to) in partial.iter().zip(&paths) {
         match result {
             Ok(_) => std::fs::rename(from, to)?,
