@@ -232,7 +232,9 @@ fn identity() -> Pose {
     }
 }
 
-/// Fields of a wake point: X, Y (0 in 2D), Z and its circulation Gamma, f64 each.
+/// Fields of a wake point: X, Y (0 in 2D), Z and its circulation Gamma, f32 each: the scene
+/// is for the eye (the numbers are in `/wake`, f64), and half the bytes of f64 halve what the
+/// writer compresses for it.
 const WAKE_FIELDS: [&str; 4] = ["x", "y", "z", "gamma"];
 
 /// Each free vortex as (X, Y, Z, Gamma): in 2D the points at Y = 0; of a 3D wake, each
@@ -265,22 +267,22 @@ fn wake_points(w: &crate::record::Wake) -> Vec<[f64; 4]> {
 /// the points by `gamma` in the 3D panel).
 fn wake(step: &StepRecord) -> PointCloud {
     let points = wake_points(&step.wake);
-    let mut data = Vec::with_capacity(points.len() * 8 * WAKE_FIELDS.len());
+    let mut data = Vec::with_capacity(points.len() * 4 * WAKE_FIELDS.len());
     for v in points.iter().flatten() {
-        data.extend_from_slice(&v.to_le_bytes());
+        data.extend_from_slice(&(*v as f32).to_le_bytes());
     }
     PointCloud {
         timestamp: Some(timestamp(step.t())),
         frame_id: LAB.into(),
         pose: Some(identity()),
-        point_stride: 8 * WAKE_FIELDS.len() as u32,
+        point_stride: 4 * WAKE_FIELDS.len() as u32,
         fields: WAKE_FIELDS
             .iter()
             .enumerate()
             .map(|(i, name)| PackedElementField {
                 name: (*name).into(),
-                offset: 8 * i as u32,
-                r#type: packed_element_field::NumericType::Float64 as i32,
+                offset: 4 * i as u32,
+                r#type: packed_element_field::NumericType::Float32 as i32,
             })
             .collect(),
         data: data.into(),

@@ -42,12 +42,17 @@ def midline(m):
 
 
 def cloud(m):
-    """The scene wake's points as x, z and gamma lists (fields x, y, z, gamma: f64)."""
+    """The scene wake's points as x, z and gamma lists (fields x, y, z, gamma: f32)."""
     names = [(f.name, f.offset, f.type) for f in m.fields]
-    assert names == [("x", 0, 8), ("y", 8, 8), ("z", 16, 8), ("gamma", 24, 8)], names
-    pts = list(struct.iter_unpack("<4d", m.data))
-    assert m.point_stride == 32 and all(p[1] == 0.0 for p in pts)
+    assert names == [("x", 0, 7), ("y", 4, 7), ("z", 8, 7), ("gamma", 12, 7)], names
+    pts = list(struct.iter_unpack("<4f", m.data))
+    assert m.point_stride == 16 and all(p[1] == 0.0 for p in pts)
     return [p[0] for p in pts], [p[2] for p in pts], [p[3] for p in pts]
+
+
+def single(values):
+    """Values rounded to f32 as the scene stores them (read back as Python floats)."""
+    return [struct.unpack("<f", struct.pack("<f", v))[0] for v in values]
 
 
 with open(sys.argv[1], "rb") as f:
@@ -78,7 +83,9 @@ with open(sys.argv[1], "rb") as f:
             same = midline(m) == (b["x"], b["z"])
         elif topic == "/scene/wake":
             w = data[("/wake", t)]
-            same = m.frame_id == "lab" and cloud(m) == (w["x"], w["z"], w["gamma"])
+            same = m.frame_id == "lab" and cloud(m) == tuple(
+                single(w[k]) for k in ("x", "z", "gamma")
+            )
         else:
             r = data[("/recoil", t)]
             same = (
