@@ -14,6 +14,61 @@ use std::path::{Path, PathBuf};
 /// The chunks' zstd level (see `McapFile::create`).
 const ZSTD_LEVEL: u32 = 1;
 
+/// Message bytes between two background writebacks of a recording's file ([`Writeback`]).
+const WRITEBACK_EVERY: usize = 8 << 20;
+
+/// Writes a recording's pages to disk while the run goes on: a thread of its own calls
+/// `sync_data` each time another [`WRITEBACK_EVERY`] bytes have been written, so that the
+/// fsync closing the file finds little left. (On `saithe-2d`, 56 MB, that closing fsync took
+/// 0.16 s of a 4.8 s run when it was the only one.) Neither the solver nor the writer waits
+/// for it: a writeback still going when the next is due is simply not doubled.
+struct Writeback {
+    wake: Option<std::sync::mpsc::SyncSender<()>>,
+    thread: Option<std::thread::JoinHandle<()>>,
+    since: usize,
+}
+
+impl Writeback {
+    fn new(file: &File) -> anyhow::Result<Self> {
+        let file = file.try_clone()?;
+        let (wake, due) = std::sync::mpsc::sync_channel::<()>(1);
+        let thread = std::thread::Builder::new()
+            .name("mcap writeback".into())
+            .spawn(move || {
+                for () in due {
+                    // A failure here shows again, and is reported, at the closing fsync.
+                    let _ = file.sync_data();
+                }
+            })?;
+        Ok(Writeback {
+            wake: Some(wake),
+            thread: Some(thread),
+            since: 0,
+        })
+    }
+
+    /// Counts `bytes` written; starts a writeback when enough have been.
+    fn wrote(&mut self, bytes: usize) {
+        self.since += bytes;
+        if self.since >= WRITEBACK_EVERY {
+            self.since = 0;
+            if let Some(wake) = &self.wake {
+                let _ = wake.try_send(());
+            }
+        }
+    }
+}
+
+impl Drop for Writeback {
+    /// Waits for a writeback in progress.
+    fn drop(&mut self) {
+        self.wake.take();
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
 /// An MCAP file of JSON messages with JSON Schemas: written into a temporary file beside the
 /// target and renamed over it when closed, so a run that fails to start, or runs beside another
 /// on the same path, never damages a file already there.
@@ -33,6 +88,8 @@ pub struct McapFile {
     partial: Option<PathBuf>,
     /// Why writing stopped, after a failed write.
     failed: Option<String>,
+    /// Background writeback of the temporary file (none when `path` is written directly).
+    writeback: Option<Writeback>,
 }
 
 /// A recording whose writing failed: what went wrong, and what was kept where.
@@ -123,6 +180,10 @@ impl McapFile {
                 .with_context(|| format!("creating {}", partial.display()))?;
             (file, Some(partial))
         };
+        let writeback = match partial {
+            Some(_) => Some(Writeback::new(&file)?),
+            None => None,
+        };
         let mut out = McapFile {
             writer: None,
             channels: Vec::new(),
@@ -130,6 +191,7 @@ impl McapFile {
             path,
             partial,
             failed: None,
+            writeback,
         };
         // zstd level 1 in the writer's own thread: on this program's messages it compresses
         // as well as the default level 3 (ratio 2.24 against 2.28 on saithe-2d) in less than
@@ -234,12 +296,18 @@ impl McapFile {
             .context("MCAP writer already finished")?;
         writer
             .write_to_known_channel(&header, data)
-            .map_err(|e| self.fail(e))
+            .map_err(|e| self.fail(e))?;
+        if let Some(w) = &mut self.writeback {
+            w.wrote(data.len());
+        }
+        Ok(())
     }
 
     /// Closes the file and renames it over the target; after a failed write, keeps what can
     /// be kept (see [`McapFile::salvage`]).
     pub fn finish(&mut self) -> anyhow::Result<()> {
+        // No writeback runs past this point.
+        self.writeback.take();
         let Some(mut w) = self.writer.take() else {
             return self.salvage();
         };
