@@ -31,6 +31,11 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ),
     ("impulsive3d", include_str!("builtin/impulsive3d.toml")),
     ("heave-ar8", include_str!("builtin/heave-ar8.toml")),
+    ("waving3d-ar02", include_str!("builtin/waving3d-ar02.toml")),
+    (
+        "swimmer3d-large",
+        include_str!("builtin/swimmer3d-large.toml"),
+    ),
 ];
 
 /// The TOML text of the built-in case `name`.

@@ -1,0 +1,161 @@
+//! The 3D vortex-ring lattice at the thesis' slender aspect ratio AR 0.2 (Sections 4.6.2 and
+//! 4.8; spec section 8, criteria 12-14): `waving3d-ar02` against Lighthill's elongated-body
+//! theory and under refinement, `swimmer3d-large` with its free wake, and the recoil.
+
+use std::time::Instant;
+use undulate::case::{Case, DepthTable, FlowKind};
+use undulate::kinematics::Midline;
+use undulate::record::StepRecord;
+use undulate::sim::run_collect;
+
+/// The case `name` with `overrides`, its records and the wall time of the run.
+fn run(name: &str, overrides: &[&str]) -> (Case, Vec<StepRecord>, f64) {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let case = Case::load(name, &overrides).unwrap();
+    let start = Instant::now();
+    let recs = run_collect(&case).unwrap();
+    (case, recs, start.elapsed().as_secs_f64())
+}
+
+/// The whole number of steps in a period of the case (Table 4.1: T = 0.8).
+fn steps_per_period(case: &Case) -> usize {
+    let (dt, _) = case.timing().unwrap();
+    let period = case.midline().period().unwrap();
+    let n = (period / dt).round();
+    assert!((n * dt / period - 1.0).abs() < 1e-9, "not a whole number of steps a period");
+    n as usize
+}
+
+/// The mean of `f` over the `periods`-th last whole period.
+fn period_mean(recs: &[StepRecord], per: usize, back: usize, f: impl Fn(&StepRecord) -> f64) -> f64 {
+    let end = recs.len() - (back - 1) * per;
+    recs[end - per..end].iter().map(f).sum::<f64>() / per as f64
+}
+
+/// The last-period mean thrust per unit span T_X / (2 l_Y) of `waving3d-ar02` with
+/// `overrides`, and the run's wall time.
+fn mean_thrust(overrides: &[&str]) -> (f64, f64) {
+    let (case, recs, secs) = run("waving3d-ar02", overrides);
+    let per = steps_per_period(&case);
+    (period_mean(&recs, per, 1, |r| r.loads.thrust), secs)
+}
+
+/// Lighthill's (1960) mean thrust (eq 1.6), (1/2) m [<h_t^2> - U^2 <h_x^2>] at the tail, for
+/// Table 4.1's wave h = Re{(A - iB s) e^{i(ks - omega t)}} (A e^{alpha s} with alpha = 0,
+/// beta = 1, b = 0): at s = l the complex amplitude is c = A - iB and its slope
+/// dc/ds + ikc = -iB + ik(A - iB), so <h_t^2> = omega^2 |c|^2 / 2 and
+/// <h_x^2> = [(kA - B)^2 + k^2 B^2] / 2. The virtual mass of the plate of span 2 l_Y is
+/// m = pi rho l_Y^2.
+fn lighthill_1960_table_4_1(l_y: f64) -> f64 {
+    let (a, b, k, omega, u) = (0.005, 0.012, 2.0 * std::f64::consts::PI, 2.5 * std::f64::consts::PI, 1.0);
+    let m = std::f64::consts::PI * l_y * l_y;
+    let h_t2 = 0.5 * omega * omega * (a * a + b * b);
+    let h_x2 = 0.5 * ((k * a - b).powi(2) + (k * b).powi(2));
+    0.5 * m * (h_t2 - u * u * h_x2)
+}
+
+/// `waving3d-ar02` run by the elongated-body model (eq 1.7) on the same wave: a section depth
+/// of the plate's span 2 l_Y = 0.2 behind a nose that rises to it over the first 1% of the
+/// length (the rectangular plate's leading edge, where the fluid first takes up its lateral
+/// momentum), 100 segments, 100 steps a period.
+fn elongated_body_case(name: &str, overrides: &[&str]) -> Case {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let mut case = Case::load(name, &overrides).unwrap();
+    let span = 2.0 * 0.5 * case.flow.aspect_ratio.unwrap() * case.body.l;
+    case.flow.model = FlowKind::ElongatedBody;
+    case.flow.n_span = None;
+    case.flow.aspect_ratio = None;
+    case.flow.panelling_y = None;
+    case.flow.depth = Some(DepthTable {
+        s: vec![0.0, 0.01, case.body.l],
+        d: vec![0.0, span, span],
+    });
+    case.body.n = 100;
+    case.time.steps_per_period = Some(100.0);
+    Case::parse(&case.to_toml(), &[]).unwrap()
+}
+
+/// Criterion 12, its anchor: the lattice's mean thrust per unit span at N_X 60, N_Y 10,
+/// U dt = l_X / N_X, within 10% of Lighthill's elongated-body theory, T / (2 l_Y) = 1.713e-4
+/// (spec 6.4). The number is reproduced twice: in closed form from eq 1.6 with the linear
+/// envelope's slope, and by the program's elongated-body model (eq 1.7) run on the same
+/// wave (1%: its small-amplitude limit is eq 1.6).
+#[test]
+fn waving3d_ar02_thrust_matches_elongated_body_theory() {
+    let l_y = 0.1;
+    let closed = lighthill_1960_table_4_1(l_y) / (2.0 * l_y);
+    assert!((closed / 1.713e-4 - 1.0).abs() < 5e-4, "{closed}");
+    let ebt = elongated_body_case("waving3d-ar02", &[]);
+    let recs = run_collect(&ebt).unwrap();
+    let model = period_mean(&recs, 100, 1, |r| r.loads.thrust) / (2.0 * l_y);
+    let (lattice, secs) = mean_thrust(&[]);
+    println!(
+        "AR 0.2, Table 4.1: T / 2 l_Y lattice 60 x 10 {lattice:.4e} ({secs:.1} s); eq 1.6 \
+         {closed:.4e}, elongated-body model {model:.4e}; lattice {:+.2}% on eq 1.6",
+        100.0 * (lattice / closed - 1.0)
+    );
+    assert!((model / closed - 1.0).abs() < 0.01, "{model} vs {closed}");
+    assert!((lattice / closed - 1.0).abs() < 0.10, "{lattice} vs {closed}");
+}
+
+/// Criterion 12, convergence: the mean thrust per unit span changes by under 3% from N_X 60
+/// to 100 (U dt = l_X / N_X, N_Y 10) and from N_Y 10 to 15 (N_X 60) (Figs. 4.10, 4.12).
+#[test]
+fn waving3d_ar02_thrust_converges_in_panels() {
+    let (base, t0) = mean_thrust(&[]);
+    let (fine_x, t1) = mean_thrust(&["body.N=100", "time.steps_per_period=80"]);
+    let (fine_y, t2) = mean_thrust(&["flow.n_span=15"]);
+    let (dx, dy) = (fine_x / base - 1.0, fine_y / base - 1.0);
+    println!(
+        "AR 0.2: T / 2 l_Y 60 x 10 {base:.4e} ({t0:.1} s), 100 x 10 {fine_x:.4e} ({:+.2}%, \
+         {t1:.1} s), 60 x 15 {fine_y:.4e} ({:+.2}%, {t2:.1} s)",
+        100.0 * dx,
+        100.0 * dy
+    );
+    assert!(dx.abs() < 0.03, "N_X 60 -> 100: {dx}");
+    assert!(dy.abs() < 0.03, "N_Y 10 -> 15: {dy}");
+}
+
+/// The largest |dp| on the last centreline ring over the last period, on the largest |dp|
+/// of any centreline ring over it (Fig. 4.11).
+fn trailing_edge_dp_ratio(case: &Case, recs: &[StepRecord]) -> f64 {
+    let per = steps_per_period(case);
+    let (n_x, n_y) = (case.body.n, case.flow.n_span.unwrap());
+    let (mut te, mut peak) = (0.0f64, 0.0f64);
+    for r in &recs[recs.len() - per..] {
+        let centre = (0..n_x).map(|i| r.loads.ring_dp[i * n_y].abs());
+        peak = centre.fold(peak, f64::max);
+        te = te.max(r.loads.ring_dp[(n_x - 1) * n_y].abs());
+    }
+    te / peak
+}
+
+/// Criterion 12, the time step at N_X 60: the mean thrust falls as dt decreases (Fig. 4.10's
+/// plus signs; dt = 0.05, 0.025, 1/60, 0.01); at U dt = l_X / N_X the pressure jump on the
+/// last centreline ring stays within 10% of the largest over the period (eq 4.47,
+/// Fig. 4.11c), and at dt = 3 l_X / N_X it is larger (Fig. 4.11a, b).
+#[test]
+fn waving3d_ar02_time_step_lowers_thrust_and_sets_the_trailing_edge_jump() {
+    let mut thrust = Vec::new();
+    let mut ratio = Vec::new();
+    for spp in [16, 32, 48, 80] {
+        let set = format!("time.steps_per_period={spp}");
+        let (case, recs, secs) = run("waving3d-ar02", &[&set]);
+        let per = steps_per_period(&case);
+        let t = period_mean(&recs, per, 1, |r| r.loads.thrust);
+        let q = trailing_edge_dp_ratio(&case, &recs);
+        println!(
+            "AR 0.2, 60 x 10, dt = {:.4}: T / 2 l_Y {t:.4e}, trailing-edge |dp| / max {q:.3} \
+             ({secs:.1} s)",
+            0.8 / spp as f64
+        );
+        thrust.push(t);
+        ratio.push(q);
+    }
+    for w in thrust.windows(2) {
+        assert!(w[1] < w[0], "the thrust falls as dt decreases: {thrust:?}");
+    }
+    // dt = 0.05 = 3 l_X / N_X is the first; l_X / N_X the third.
+    assert!(ratio[2] <= 0.10, "{ratio:?}");
+    assert!(ratio[0] > ratio[2], "{ratio:?}");
+}
