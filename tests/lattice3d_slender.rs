@@ -4,7 +4,6 @@
 
 use std::time::Instant;
 use undulate::case::{Case, DepthTable, FlowKind};
-use undulate::kinematics::Midline;
 use undulate::record::StepRecord;
 use undulate::sim::run_collect;
 
@@ -26,7 +25,7 @@ fn steps_per_period(case: &Case) -> usize {
     n as usize
 }
 
-/// The mean of `f` over the `periods`-th last whole period.
+/// The mean of `f` over the `back`-th last whole period (1: the last).
 fn period_mean(recs: &[StepRecord], per: usize, back: usize, f: impl Fn(&StepRecord) -> f64) -> f64 {
     let end = recs.len() - (back - 1) * per;
     recs[end - per..end].iter().map(f).sum::<f64>() / per as f64
@@ -37,7 +36,12 @@ fn period_mean(recs: &[StepRecord], per: usize, back: usize, f: impl Fn(&StepRec
 fn mean_thrust(overrides: &[&str]) -> (f64, f64) {
     let (case, recs, secs) = run("waving3d-ar02", overrides);
     let per = steps_per_period(&case);
-    (period_mean(&recs, per, 1, |r| r.loads.thrust), secs)
+    (period_mean(&recs, per, 1, |r| r.loads.thrust) / span(&case), secs)
+}
+
+/// The whole span 2 l_Y of a lattice case (the recorded forces are the whole body's).
+fn span(case: &Case) -> f64 {
+    case.flow.aspect_ratio.unwrap() * case.body.l
 }
 
 /// Lighthill's (1960) mean thrust (eq 1.6), (1/2) m [<h_t^2> - U^2 <h_x^2>] at the tail, for
@@ -61,7 +65,7 @@ fn lighthill_1960_table_4_1(l_y: f64) -> f64 {
 fn elongated_body_case(name: &str, overrides: &[&str]) -> Case {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let mut case = Case::load(name, &overrides).unwrap();
-    let span = 2.0 * 0.5 * case.flow.aspect_ratio.unwrap() * case.body.l;
+    let span = span(&case);
     case.flow.model = FlowKind::ElongatedBody;
     case.flow.n_span = None;
     case.flow.aspect_ratio = None;
@@ -142,7 +146,7 @@ fn waving3d_ar02_time_step_lowers_thrust_and_sets_the_trailing_edge_jump() {
         let set = format!("time.steps_per_period={spp}");
         let (case, recs, secs) = run("waving3d-ar02", &[&set]);
         let per = steps_per_period(&case);
-        let t = period_mean(&recs, per, 1, |r| r.loads.thrust);
+        let t = period_mean(&recs, per, 1, |r| r.loads.thrust) / span(&case);
         let q = trailing_edge_dp_ratio(&case, &recs);
         println!(
             "AR 0.2, 60 x 10, dt = {:.4}: T / 2 l_Y {t:.4e}, trailing-edge |dp| / max {q:.3} \
@@ -158,4 +162,96 @@ fn waving3d_ar02_time_step_lowers_thrust_and_sets_the_trailing_edge_jump() {
     // dt = 0.05 = 3 l_X / N_X is the first; l_X / N_X the third.
     assert!(ratio[2] <= 0.10, "{ratio:?}");
     assert!(ratio[0] > ratio[2], "{ratio:?}");
+}
+
+/// Criterion 13 (Table 4.2, Table 4.3 run B's panels, free wake, one dt = 0.025): the run
+/// completes with every force, ring strength and pressure jump finite, and the mean thrust
+/// of the last period within 1% of the one before.
+#[test]
+fn swimmer3d_large_completes_with_a_periodic_thrust() {
+    let (case, recs, secs) = run("swimmer3d-large", &[]);
+    let per = steps_per_period(&case);
+    for r in &recs {
+        let l = &r.loads;
+        let all = [l.thrust, l.lift, l.moment, l.suction].into_iter();
+        assert!(
+            all.chain(l.ring_gamma.iter().copied())
+                .chain(l.ring_dp.iter().copied())
+                .all(f64::is_finite),
+            "step {}",
+            l.step
+        );
+    }
+    let (last, before) = (
+        period_mean(&recs, per, 1, |r| r.loads.thrust),
+        period_mean(&recs, per, 2, |r| r.loads.thrust),
+    );
+    let n = recs.len();
+    let peak = recs[n - per..].iter().map(|r| r.loads.thrust.abs()).fold(0.0, f64::max);
+    let shift = (n - per..n)
+        .map(|k| (recs[k].loads.thrust - recs[k - per].loads.thrust).abs())
+        .fold(0.0, f64::max);
+    let change = last / before - 1.0;
+    println!(
+        "swimmer3d-large: {n} steps in {secs:.1} s; T / 2 l_Y last period {:.4e}, change on \
+         the one before {:+.3}%, largest step-by-step change {:.2}% of the peak",
+        last / span(&case),
+        100.0 * change,
+        100.0 * shift / peak
+    );
+    assert!(change.abs() < 0.01, "{last} vs {before}");
+}
+
+/// The recoil of Table 4.2's wave at AR 0.2: the body's mass 0.065 per unit span over the
+/// span 0.2 (Section 4.6.1's scaling), lateral recoil (R, Theta) from t = T, three periods.
+const RECOIL: [&str; 4] = [
+    "recoil.enabled=true",
+    "recoil.t_r_over_T=1.0",
+    "body.M_b=0.013",
+    "time.periods=3",
+];
+
+/// Half the peak-to-peak range of `f` over the last `per` records.
+fn amplitude(recs: &[StepRecord], per: usize, f: impl Fn(&StepRecord) -> f64) -> f64 {
+    let v: Vec<f64> = recs[recs.len() - per..].iter().map(f).collect();
+    let (lo, hi) = v.iter().fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    0.5 * (hi - lo)
+}
+
+/// Criterion 14 at AR 0.2: with the recoil on, `swimmer3d-large`'s lateral-force and moment
+/// residuals (the whole body, inertia included) are below 1e-9 of the peak force (moment: of
+/// the peak force times l) every step after t_r. Spec 4.7: the lattice's recoil amplitudes
+/// against the elongated-body model's on the same wave and mass (printed; a slender lattice
+/// and the slender-body theory agree only to O(AR) and the lattice's wake, so the bound is
+/// loose: within 30%).
+#[test]
+fn swimmer3d_large_recoil_balances_and_follows_elongated_body_theory() {
+    let (case, recs, secs) = run("swimmer3d-large", &RECOIL);
+    let per = steps_per_period(&case);
+    let peak = recs
+        .iter()
+        .filter(|r| r.step() > 2)
+        .map(|r| r.loads.thrust.hypot(r.loads.lift))
+        .fold(0.0, f64::max);
+    let active: Vec<&StepRecord> = recs.iter().filter(|r| r.recoil.active).collect();
+    let worst = |f: &dyn Fn(&StepRecord) -> f64| active.iter().map(|r| f(r)).fold(0.0, f64::max);
+    let lateral = worst(&|r| r.recoil.residual_z.abs()) / peak;
+    let moment = worst(&|r| r.recoil.residual_moment.abs()) / (peak * case.body.l);
+    let ebt = elongated_body_case("swimmer3d-large", &RECOIL);
+    let model = run_collect(&ebt).unwrap();
+    let (r3, t3) = (amplitude(&recs, per, |r| r.recoil.r_z), amplitude(&recs, per, |r| r.recoil.theta));
+    let (re, te) = (amplitude(&model, 100, |r| r.recoil.r_z), amplitude(&model, 100, |r| r.recoil.theta));
+    println!(
+        "swimmer3d-large recoil ({} steps active, {secs:.1} s): residuals lateral {lateral:.1e}, \
+         moment {moment:.1e} of the peak force {peak:.3e}; amplitudes R lattice {r3:.4e}, \
+         elongated body {re:.4e} ({:+.1}%); Theta lattice {t3:.4e}, elongated body {te:.4e} \
+         ({:+.1}%)",
+        active.len(),
+        100.0 * (r3 / re - 1.0),
+        100.0 * (t3 / te - 1.0)
+    );
+    assert!(active.len() >= 2 * per, "{}", active.len());
+    assert!(lateral < 1e-9, "{lateral}");
+    assert!(moment < 1e-9, "{moment}");
+    assert!((r3 / re - 1.0).abs() < 0.3 && (t3 / te - 1.0).abs() < 0.3);
 }

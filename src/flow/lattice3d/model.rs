@@ -423,3 +423,6 @@ impl FlowModel for LatticeModel {
         Some(v.iter().map(|q| Vec2::new(q.x, q.z)).collect())
     }
 }
+
+#[cfg(test)]
+mod leg_forces;
