@@ -32,17 +32,22 @@ fn kutta_joukowski(model: &LatticeModel, trial: &LatticeTrial, row_vel: &[Vec3])
     let rings = &lat.rings;
     // (start, end, net strength, body velocity) of every leg on the body off the centre plane.
     let mut legs = Vec::new();
-    for r in 0..n_x {
+    for (r, &v) in row_vel.iter().enumerate().take(n_x) {
         for c in 0..n_y {
             let ahead = if r > 0 { g(r - 1, c) } else { 0.0 };
-            legs.push((rings.node(r, c), rings.node(r, c + 1), g(r, c) - ahead, row_vel[r]));
+            legs.push((rings.node(r, c), rings.node(r, c + 1), g(r, c) - ahead, v));
         }
     }
     for r in 0..n_x {
         for c in 1..=n_y {
             let outboard = if c < n_y { g(r, c) } else { 0.0 };
             let v = 0.5 * (row_vel[r] + row_vel[r + 1]);
-            legs.push((rings.node(r, c), rings.node(r + 1, c), g(r, c - 1) - outboard, v));
+            legs.push((
+                rings.node(r, c),
+                rings.node(r + 1, c),
+                g(r, c - 1) - outboard,
+                v,
+            ));
         }
     }
     let (wake, wake_gamma) = model.trial_wake(trial);
