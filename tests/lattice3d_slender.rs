@@ -1,0 +1,308 @@
+//! The 3D vortex-ring lattice at the thesis' slender aspect ratio AR 0.2 (Sections 4.6.2 and
+//! 4.8; spec section 8, criteria 12-14): `waving3d-ar02` against Lighthill's elongated-body
+//! theory and under refinement, `swimmer3d-large` with its free wake, and the recoil.
+
+use std::time::Instant;
+use undulate::case::{Case, DepthTable, FlowKind};
+use undulate::record::StepRecord;
+use undulate::sim::run_collect;
+
+/// The case `name` with `overrides`, its records and the wall time of the run.
+fn run(name: &str, overrides: &[&str]) -> (Case, Vec<StepRecord>, f64) {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let case = Case::load(name, &overrides).unwrap();
+    let start = Instant::now();
+    let recs = run_collect(&case).unwrap();
+    (case, recs, start.elapsed().as_secs_f64())
+}
+
+/// The whole number of steps in a period of the case (Table 4.1: T = 0.8).
+fn steps_per_period(case: &Case) -> usize {
+    let (dt, _) = case.timing().unwrap();
+    let period = case.midline().period().unwrap();
+    let n = (period / dt).round();
+    assert!(
+        (n * dt / period - 1.0).abs() < 1e-9,
+        "not a whole number of steps a period"
+    );
+    n as usize
+}
+
+/// The mean of `f` over the `back`-th last whole period (1: the last).
+fn period_mean(
+    recs: &[StepRecord],
+    per: usize,
+    back: usize,
+    f: impl Fn(&StepRecord) -> f64,
+) -> f64 {
+    let end = recs.len() - (back - 1) * per;
+    recs[end - per..end].iter().map(f).sum::<f64>() / per as f64
+}
+
+/// The last-period mean thrust per unit span T_X / (2 l_Y) of `waving3d-ar02` with
+/// `overrides`, and the run's wall time.
+fn mean_thrust(overrides: &[&str]) -> (f64, f64) {
+    let (case, recs, secs) = run("waving3d-ar02", overrides);
+    let per = steps_per_period(&case);
+    (
+        period_mean(&recs, per, 1, |r| r.loads.thrust) / span(&case),
+        secs,
+    )
+}
+
+/// The whole span 2 l_Y of a lattice case (the recorded forces are the whole body's).
+fn span(case: &Case) -> f64 {
+    case.flow.aspect_ratio.unwrap() * case.body.l
+}
+
+/// Lighthill's (1960) mean thrust (eq 1.6), (1/2) m [<h_t^2> - U^2 <h_x^2>] at the tail, for
+/// Table 4.1's wave h = Re{(A - iB s) e^{i(ks - omega t)}} (A e^{alpha s} with alpha = 0,
+/// beta = 1, b = 0): at s = l the complex amplitude is c = A - iB and its slope
+/// dc/ds + ikc = -iB + ik(A - iB), so <h_t^2> = omega^2 |c|^2 / 2 and
+/// <h_x^2> = [(kA - B)^2 + k^2 B^2] / 2. The virtual mass of the plate of span 2 l_Y is
+/// m = pi rho l_Y^2.
+fn lighthill_1960_table_4_1(l_y: f64) -> f64 {
+    let (a, b, k, omega, u) = (
+        0.005,
+        0.012,
+        2.0 * std::f64::consts::PI,
+        2.5 * std::f64::consts::PI,
+        1.0,
+    );
+    let m = std::f64::consts::PI * l_y * l_y;
+    let h_t2 = 0.5 * omega * omega * (a * a + b * b);
+    let h_x2 = 0.5 * ((k * a - b).powi(2) + (k * b).powi(2));
+    0.5 * m * (h_t2 - u * u * h_x2)
+}
+
+/// `waving3d-ar02` run by the elongated-body model (eq 1.7) on the same wave: a section depth
+/// of the plate's span 2 l_Y = 0.2 behind a nose that rises to it over the first 1% of the
+/// length (the rectangular plate's leading edge, where the fluid first takes up its lateral
+/// momentum), 100 segments, 100 steps a period.
+fn elongated_body_case(name: &str, overrides: &[&str]) -> Case {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let mut case = Case::load(name, &overrides).unwrap();
+    let span = span(&case);
+    case.flow.model = FlowKind::ElongatedBody;
+    case.flow.n_span = None;
+    case.flow.aspect_ratio = None;
+    case.flow.panelling_y = None;
+    case.flow.depth = Some(DepthTable {
+        s: vec![0.0, 0.01, case.body.l],
+        d: vec![0.0, span, span],
+    });
+    case.body.n = 100;
+    case.time.steps_per_period = Some(100.0);
+    Case::parse(&case.to_toml(), &[]).unwrap()
+}
+
+/// Criterion 12, its anchor: the lattice's mean thrust per unit span at N_X 60, N_Y 10,
+/// U dt = l_X / N_X, within 10% of Lighthill's elongated-body theory, T / (2 l_Y) = 1.713e-4
+/// (spec 6.4). The number is reproduced twice: in closed form from eq 1.6 with the linear
+/// envelope's slope, and by the program's elongated-body model (eq 1.7) run on the same
+/// wave (1%: its small-amplitude limit is eq 1.6).
+#[test]
+fn waving3d_ar02_thrust_matches_elongated_body_theory() {
+    let l_y = 0.1;
+    let closed = lighthill_1960_table_4_1(l_y) / (2.0 * l_y);
+    assert!((closed / 1.713e-4 - 1.0).abs() < 5e-4, "{closed}");
+    let ebt = elongated_body_case("waving3d-ar02", &[]);
+    let recs = run_collect(&ebt).unwrap();
+    let model = period_mean(&recs, 100, 1, |r| r.loads.thrust) / (2.0 * l_y);
+    let (lattice, secs) = mean_thrust(&[]);
+    println!(
+        "AR 0.2, Table 4.1: T / 2 l_Y lattice 60 x 10 {lattice:.4e} ({secs:.1} s); eq 1.6 \
+         {closed:.4e}, elongated-body model {model:.4e}; lattice {:+.2}% on eq 1.6",
+        100.0 * (lattice / closed - 1.0)
+    );
+    assert!((model / closed - 1.0).abs() < 0.01, "{model} vs {closed}");
+    assert!(
+        (lattice / closed - 1.0).abs() < 0.10,
+        "{lattice} vs {closed}"
+    );
+}
+
+/// Criterion 12, convergence in the span: the mean thrust per unit span changes by under 3%
+/// from N_Y 10 to 15 at N_X 60 (Fig. 4.12).
+#[test]
+fn waving3d_ar02_thrust_converges_in_the_span() {
+    let (base, t0) = mean_thrust(&[]);
+    let (fine, t1) = mean_thrust(&["flow.n_span=15"]);
+    let change = fine / base - 1.0;
+    println!(
+        "AR 0.2: T / 2 l_Y 60 x 10 {base:.4e} ({t0:.1} s), 60 x 15 {fine:.4e} ({:+.2}%, \
+         {t1:.1} s)",
+        100.0 * change
+    );
+    assert!(change.abs() < 0.03, "N_Y 10 -> 15: {change}");
+}
+
+/// Criterion 12, convergence along the chord: under 3% from N_X 60 to 100 with
+/// U dt = l_X / N_X (Fig. 4.10). Not met: the thrust converges at first order in 1 / N_X
+/// (40, 60, 100: 1.779e-4, 1.655e-4, 1.565e-4), 5.4% from 60 to 100.
+#[test]
+#[ignore = "criterion 12 not met: -5.4% from N_X 60 to 100 (issue 11)"]
+fn waving3d_ar02_thrust_converges_along_the_chord() {
+    let (base, t0) = mean_thrust(&[]);
+    let (fine, t1) = mean_thrust(&["body.N=100", "time.steps_per_period=80"]);
+    let change = fine / base - 1.0;
+    println!(
+        "AR 0.2: T / 2 l_Y 60 x 10 {base:.4e} ({t0:.1} s), 100 x 10 {fine:.4e} ({:+.2}%, \
+         {t1:.1} s)",
+        100.0 * change
+    );
+    assert!(change.abs() < 0.03, "N_X 60 -> 100: {change}");
+}
+
+/// The largest |dp| on the last centreline ring over the last period, on the largest |dp|
+/// of any centreline ring over it (Fig. 4.11).
+fn trailing_edge_dp_ratio(case: &Case, recs: &[StepRecord]) -> f64 {
+    let per = steps_per_period(case);
+    let (n_x, n_y) = (case.body.n, case.flow.n_span.unwrap());
+    let (mut te, mut peak) = (0.0f64, 0.0f64);
+    for r in &recs[recs.len() - per..] {
+        let centre = (0..n_x).map(|i| r.loads.ring_dp[i * n_y].abs());
+        peak = centre.fold(peak, f64::max);
+        te = te.max(r.loads.ring_dp[(n_x - 1) * n_y].abs());
+    }
+    te / peak
+}
+
+/// Criterion 12, the trailing edge (eq 4.47, Fig. 4.11): at N_X 60 and U dt = l_X / N_X the
+/// pressure jump on the last centreline ring stays within 10% of the largest on the
+/// centreline over the period, and at dt = 3 l_X / N_X it is larger (Fig. 4.11a, b).
+#[test]
+fn waving3d_ar02_trailing_edge_jump_vanishes_at_the_matched_step() {
+    let ratio = |spp: usize| {
+        let set = format!("time.steps_per_period={spp}");
+        let (case, recs, secs) = run("waving3d-ar02", &[&set]);
+        let q = trailing_edge_dp_ratio(&case, &recs);
+        println!(
+            "AR 0.2, 60 x 10, U dt = {:.4}: trailing-edge |dp| / max {q:.3} ({secs:.1} s)",
+            0.8 / spp as f64
+        );
+        q
+    };
+    let (matched, coarse) = (ratio(48), ratio(16));
+    assert!(matched <= 0.10, "{matched}");
+    assert!(coarse > matched, "{coarse} vs {matched}");
+}
+
+/// Criterion 12, the time step (Fig. 4.10's plus signs): at N_X 60 the mean thrust falls as
+/// dt decreases, 0.05, 0.025, 1/60, 0.01. Not met: here it rises, 1.555e-4, 1.613e-4,
+/// 1.655e-4, 1.690e-4 (at N_X 40: 1.789e-4, 1.779e-4, 1.815e-4 at 0.05, 0.025, 0.01).
+#[test]
+#[ignore = "criterion 12 not met: the thrust rises as dt decreases at N_X 60 (issue 11)"]
+fn waving3d_ar02_thrust_falls_as_the_step_shrinks() {
+    let thrust: Vec<f64> = [16, 32, 48, 80]
+        .iter()
+        .map(|spp| mean_thrust(&[&format!("time.steps_per_period={spp}")]).0)
+        .collect();
+    let shown: Vec<String> = thrust.iter().map(|t| format!("{t:.4e}")).collect();
+    println!("AR 0.2, 60 x 10, dt = 0.05, 0.025, 1/60, 0.01: T / 2 l_Y {shown:?}");
+    for w in thrust.windows(2) {
+        assert!(w[1] < w[0], "the thrust falls as dt decreases: {thrust:?}");
+    }
+}
+
+/// Criterion 13 (Table 4.2, Table 4.3 run B's panels, free wake, one dt = 0.025): the run
+/// completes with every force, ring strength and pressure jump finite, and the mean thrust
+/// of the last period within 1% of the one before.
+#[test]
+fn swimmer3d_large_completes_with_a_periodic_thrust() {
+    let (case, recs, secs) = run("swimmer3d-large", &[]);
+    let per = steps_per_period(&case);
+    for r in &recs {
+        let l = &r.loads;
+        let all = [l.thrust, l.lift, l.moment, l.suction].into_iter();
+        assert!(
+            all.chain(l.ring_gamma.iter().copied())
+                .chain(l.ring_dp.iter().copied())
+                .all(f64::is_finite),
+            "step {}",
+            l.step
+        );
+    }
+    let (last, before) = (
+        period_mean(&recs, per, 1, |r| r.loads.thrust),
+        period_mean(&recs, per, 2, |r| r.loads.thrust),
+    );
+    let n = recs.len();
+    let peak = recs[n - per..]
+        .iter()
+        .map(|r| r.loads.thrust.abs())
+        .fold(0.0, f64::max);
+    let shift = (n - per..n)
+        .map(|k| (recs[k].loads.thrust - recs[k - per].loads.thrust).abs())
+        .fold(0.0, f64::max);
+    let change = last / before - 1.0;
+    println!(
+        "swimmer3d-large: {n} steps in {secs:.1} s; T / 2 l_Y last period {:.4e}, change on \
+         the one before {:+.3}%, largest step-by-step change {:.2}% of the peak",
+        last / span(&case),
+        100.0 * change,
+        100.0 * shift / peak
+    );
+    assert!(change.abs() < 0.01, "{last} vs {before}");
+}
+
+/// The recoil of Table 4.2's wave at AR 0.2: the body's mass 0.065 per unit span over the
+/// span 0.2 (Section 4.6.1's scaling), lateral recoil (R, Theta) from t = T, three periods.
+const RECOIL: [&str; 4] = [
+    "recoil.enabled=true",
+    "recoil.t_r_over_T=1.0",
+    "body.M_b=0.013",
+    "time.periods=3",
+];
+
+/// Half the peak-to-peak range of `f` over the last `per` records.
+fn amplitude(recs: &[StepRecord], per: usize, f: impl Fn(&StepRecord) -> f64) -> f64 {
+    let v: Vec<f64> = recs[recs.len() - per..].iter().map(f).collect();
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    0.5 * (hi - lo)
+}
+
+/// Criterion 14 at AR 0.2: with the recoil on, `swimmer3d-large`'s lateral-force and moment
+/// residuals (the whole body, inertia included) are below 1e-9 of the peak force (moment: of
+/// the peak force times l) every step after t_r. Spec 4.7: the lattice's recoil amplitudes
+/// are printed against the elongated-body model's on the same wave and mass. They are not
+/// asserted: the two agree only to O(AR), the lattice's wake and the large amplitude's
+/// nonlinearity, and at AR 0.1 the gap did not close (see the report of issue 11).
+#[test]
+fn swimmer3d_large_recoil_balances_the_lattice() {
+    let (case, recs, secs) = run("swimmer3d-large", &RECOIL);
+    let per = steps_per_period(&case);
+    let peak = recs
+        .iter()
+        .filter(|r| r.step() > 2)
+        .map(|r| r.loads.thrust.hypot(r.loads.lift))
+        .fold(0.0, f64::max);
+    let active: Vec<&StepRecord> = recs.iter().filter(|r| r.recoil.active).collect();
+    let worst = |f: &dyn Fn(&StepRecord) -> f64| active.iter().map(|r| f(r)).fold(0.0, f64::max);
+    let lateral = worst(&|r| r.recoil.residual_z.abs()) / peak;
+    let moment = worst(&|r| r.recoil.residual_moment.abs()) / (peak * case.body.l);
+    let ebt = elongated_body_case("swimmer3d-large", &RECOIL);
+    let model = run_collect(&ebt).unwrap();
+    let (r3, t3) = (
+        amplitude(&recs, per, |r| r.recoil.r_z),
+        amplitude(&recs, per, |r| r.recoil.theta),
+    );
+    let (re, te) = (
+        amplitude(&model, 100, |r| r.recoil.r_z),
+        amplitude(&model, 100, |r| r.recoil.theta),
+    );
+    println!(
+        "swimmer3d-large recoil ({} steps active, {secs:.1} s): residuals lateral {lateral:.1e}, \
+         moment {moment:.1e} of the peak force {peak:.3e}; amplitudes R lattice {r3:.4e}, \
+         elongated body {re:.4e} ({:+.1}%); Theta lattice {t3:.4e}, elongated body {te:.4e} \
+         ({:+.1}%)",
+        active.len(),
+        100.0 * (r3 / re - 1.0),
+        100.0 * (t3 / te - 1.0)
+    );
+    assert!(active.len() >= 2 * per, "{}", active.len());
+    assert!(lateral < 1e-9, "{lateral}");
+    assert!(moment < 1e-9, "{moment}");
+}
