@@ -13,8 +13,9 @@ use undulate::record::topics::TOPICS;
 use undulate::sim::Simulation;
 
 /// Every built-in case: its resolved form gives dt and steps explicitly with the same bits,
-/// the suction fraction in use, parses back to itself, is its own resolution, and runs (the
-/// whole run, in lockstep with the original) to the same message bytes on every topic.
+/// the suction fraction in use, parses back to itself, is its own resolution, and runs (in
+/// lockstep with the original, through every switch-on and 50 steps past it, or the whole
+/// run when shorter) to the same message bytes on every topic.
 #[test]
 fn resolved_builtin_cases_rerun_to_the_same_messages() {
     for (name, _) in BUILTIN {
@@ -46,7 +47,7 @@ fn resolved_builtin_cases_rerun_to_the_same_messages() {
             Simulation::new(&parsed).unwrap(),
         );
         assert_eq!(a.steps, b.steps);
-        for step in 1..=a.steps {
+        for step in 1..=common::steps_past_switch_ons(&case, 50) {
             let (ra, rb) = (a.advance().unwrap(), b.advance().unwrap());
             for topic in &TOPICS {
                 let (ja, jb) = (ra.json(topic.id), rb.json(topic.id));

@@ -12,14 +12,6 @@ use std::process::Command;
 use undulate::case::{BUILTIN, Case};
 use undulate::record::reader::Recording;
 
-/// Steps enough to reach every switch-on (recoil, boundary layer) of `case` and a few past.
-fn short_run(case: &Case) -> u64 {
-    let (dt, steps) = case.timing().unwrap();
-    let starts = [case.recoil_start(), case.boundary_layer_start()];
-    let last = starts.into_iter().flatten().fold(0.0, f64::max);
-    ((last / dt).ceil() as u64 + 3).max(5).min(steps)
-}
-
 /// Writes DIR/NAME.json: per topic, the messages as the Rust reader decodes them.
 fn reference(file: &Path, json: &Path) {
     let mut topics: BTreeMap<String, Vec<serde_json::Value>> = BTreeMap::new();
@@ -46,7 +38,7 @@ fn python_package_reads_every_topic_of_every_builtin_case() {
     let mut expect_topics: BTreeMap<String, u64> = BTreeMap::new();
     for (name, _) in BUILTIN {
         let case = Case::load(name, &[]).unwrap();
-        let steps = format!("time.steps={}", short_run(&case));
+        let steps = format!("time.steps={}", common::steps_past_switch_ons(&case, 5));
         let file = dir.path().join(format!("{name}.mcap"));
         let f = file.to_str().unwrap();
         undulate_ok(&["run", name, "--set", &steps, "--out", f]);

@@ -55,3 +55,12 @@ pub fn undulate_ok(args: &[&str]) -> Output {
     );
     o
 }
+
+/// Steps enough to reach every switch-on (recoil, boundary layer) of `case` and `past` more
+/// (at least `past`), at most the case's own.
+pub fn steps_past_switch_ons(case: &undulate::case::Case, past: u64) -> u64 {
+    let (dt, steps) = case.timing().unwrap();
+    let starts = [case.recoil_start(), case.boundary_layer_start()];
+    let last = starts.into_iter().flatten().fold(0.0, f64::max);
+    ((last / dt).ceil() as u64 + past).max(past).min(steps)
+}
