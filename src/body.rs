@@ -22,7 +22,8 @@ pub struct Body {
     pub colloc_s: Vec<f64>,
     /// Mass of each segment, m_b at its midpoint times its length.
     pub segment_mass: Vec<f64>,
-    /// Depth l_Z = m_b of each segment's cross-section (eq 6.6).
+    /// Depth l_Z = m_b of each segment's cross-section (eq 6.6), m_b per unit span (a 3D
+    /// body's mass per length over its span).
     pub depth: Vec<f64>,
     pub length: f64,
 }
@@ -35,10 +36,13 @@ impl Body {
 
     fn with_panels(case: &Case, n: usize, panelling: Panelling) -> Self {
         let panels = Panels::new(n, panelling, case.body.l);
-        let depth: Vec<f64> = (0..panels.n())
+        let per_length: Vec<f64> = (0..panels.n())
             .map(|j| case.mass_per_length(panels.s_at(j, 0.5)))
             .collect();
-        let segment_mass = (0..panels.n()).map(|j| depth[j] * panels.ds(j)).collect();
+        let segment_mass = (0..panels.n())
+            .map(|j| per_length[j] * panels.ds(j))
+            .collect();
+        let depth = per_length.iter().map(|m| m / case.span()).collect();
         Body {
             midline: case.midline(),
             colloc_s: panels.s_colloc(),
@@ -200,6 +204,26 @@ impl BodyGeometry {
 pub struct Friction {
     pub drag: Vec<f64>,
     pub couple: Vec<f64>,
+}
+
+impl Friction {
+    /// The friction of a strip `width` wide, from its friction per unit span.
+    pub fn times(self, width: f64) -> Self {
+        let scale = |v: Vec<f64>| v.into_iter().map(|x| x * width).collect();
+        Friction {
+            drag: scale(self.drag),
+            couple: scale(self.couple),
+        }
+    }
+
+    /// The sum of two strips' friction on the same segments.
+    pub fn plus(self, other: &Friction) -> Self {
+        let add = |a: Vec<f64>, b: &[f64]| a.into_iter().zip(b).map(|(x, y)| x + y).collect();
+        Friction {
+            drag: add(self.drag, &other.drag),
+            couple: add(self.couple, &other.couple),
+        }
+    }
 }
 
 /// What a flow model says acts on the body: the hydrodynamic point loads on each segment

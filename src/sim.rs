@@ -141,6 +141,7 @@ impl<M: FlowModel> Runner<M> {
                     case.boundary_layer_start(),
                     speed,
                     case.body.l,
+                    case.span(),
                     dt,
                 ),
                 swim,
@@ -166,7 +167,7 @@ impl<M: FlowModel> Runner<M> {
         let flow = self.state.model.trial(&self.body, step, frame);
         let layer = self.state.viscous.trial(
             &flow.sc,
-            &flow.side_velocity,
+            &flow.layer_strips,
             t,
             base.and_then(|b| b.layer.as_ref()),
             guess,
@@ -461,7 +462,7 @@ impl<M: FlowModel> Stepper for Runner<M> {
         let flow = &trial.flow;
         self.state
             .viscous
-            .advance(trial.layer.as_ref(), &flow.sc, &flow.side_velocity, t);
+            .advance(trial.layer.as_ref(), &flow.sc, &flow.layer_strips, t);
         self.state.model.commit(&ctx, flow).map_err(not_finite)?;
         Ok(record)
     }

@@ -5,25 +5,31 @@
 use super::body::{BodyLayer, BoundaryLayerSection, Level, Sides};
 use super::keller::NotConverged;
 use crate::body::Friction;
+use crate::flow::LayerStrip;
 use crate::record::messages;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 use std::rc::Rc;
 
-/// A boundary-layer time level with the friction it exerts on the segments, shared between
-/// trials (Jacobian columns reuse their base iterate's; the next trial starts Newton from it).
-pub type LayerLevel = Rc<(Level, Friction)>;
+/// The boundary layer's time level on each strip with the friction they exert together on the
+/// segments, shared between trials (Jacobian columns reuse their base iterate's; the next
+/// trial starts Newton from it).
+pub type LayerLevel = Rc<(Vec<Level>, Friction)>;
 
-/// The boundary layer of a run, from its start time on.
+/// The boundary layer of a run, from its start time on: one layer on each quasi-2D strip of
+/// the flow model (one in 2D, one per strip of a lattice's half span).
 #[derive(Serialize, Deserialize)]
 pub struct ViscousCoupling {
     cfg: Option<BoundaryLayerSection>,
-    layer: Option<BodyLayer>,
+    /// A layer per strip once started (empty before).
+    layers: Vec<BodyLayer>,
     start: Option<f64>,
     /// Station arc lengths on l (empty without a boundary layer).
     stations: Vec<f64>,
     speed: f64,
     length: f64,
+    /// The span the loads are over (1 in 2D, 2 l_Y for the lattice), for the drag coefficient.
+    span: f64,
     dt: f64,
 }
 
@@ -37,15 +43,17 @@ impl ViscousCoupling {
         start: Option<f64>,
         speed: f64,
         length: f64,
+        span: f64,
         dt: f64,
     ) -> Self {
         ViscousCoupling {
             stations: cfg.as_ref().map_or_else(Vec::new, |c| c.grid().s),
             cfg,
-            layer: None,
+            layers: Vec::new(),
             start,
             speed,
             length,
+            span,
             dt,
         }
     }
@@ -54,65 +62,86 @@ impl ViscousCoupling {
         BodyLayer::edge_at_stations(&self.stations, self.length, self.speed, sc, side_velocity)
     }
 
-    /// The layer's next level and its friction on segments with node arc lengths `nodes` and
-    /// depths `depth`, for outer velocities `side_velocity` at arc lengths `sc`; `frozen` (a
-    /// base iterate's level) is reused as it is. None before the layer starts.
+    /// The layers' next level and their friction on segments with node arc lengths `nodes`
+    /// and depths `depth`, for the strips' outer velocities at arc lengths `sc`: each strip's
+    /// friction per unit span times its width, summed (issue 11); `frozen` (a base iterate's
+    /// level) is reused as it is. None before the layer starts.
     #[allow(clippy::too_many_arguments)]
     pub fn trial(
         &self,
         sc: &[f64],
-        side_velocity: &Sides<Vec<f64>>,
+        strips: &[LayerStrip],
         t: f64,
         frozen: Option<&LayerLevel>,
         guess: &StepGuess,
         nodes: &[f64],
         depth: &[f64],
     ) -> Result<Option<LayerLevel>, NotConverged> {
-        let Some(layer) = &self.layer else {
+        if self.layers.is_empty() {
             return Ok(None);
-        };
+        }
         if let Some(f) = frozen {
             return Ok(Some(f.clone()));
         }
-        let edge = self.edge_at_stations(sc, side_velocity);
         let last = guess.0.borrow().clone();
-        let level = layer.level(edge, self.dt, t, last.as_deref().map(|g| &g.0))?;
-        let friction = layer.friction(&level, nodes, depth);
-        let both = Rc::new((level, friction));
+        let mut levels = Vec::with_capacity(strips.len());
+        let mut friction: Option<Friction> = None;
+        for (j, (layer, strip)) in self.layers.iter().zip(strips).enumerate() {
+            let edge = self.edge_at_stations(sc, &strip.side_velocity);
+            let start = last.as_deref().map(|g| &g.0[j]);
+            let level = layer.level(edge, self.dt, t, start)?;
+            let f = layer.friction(&level, nodes, depth).times(strip.width);
+            friction = Some(match friction {
+                Some(sum) => sum.plus(&f),
+                None => f,
+            });
+            levels.push(level);
+        }
+        let both = Rc::new((levels, friction.expect("a strip at least")));
         guess.0.replace(Some(both.clone()));
         Ok(Some(both))
     }
 
-    /// Keeps the converged trial's level, or starts the layer (quasi-steady Blasius on this
-    /// step's outer velocity) once t reaches its start time.
+    /// Keeps the converged trial's levels, or starts the layers (quasi-steady Blasius on
+    /// this step's outer velocity) once t reaches its start time.
     pub fn advance(
         &mut self,
         level: Option<&LayerLevel>,
         sc: &[f64],
-        side_velocity: &Sides<Vec<f64>>,
+        strips: &[LayerStrip],
         t: f64,
     ) {
         let Some(cfg) = &self.cfg else {
             return;
         };
-        match (&mut self.layer, level) {
-            (Some(layer), Some(both)) => layer.accept(both.0.clone()),
-            (None, _) if self.start.is_some_and(|t0| t >= t0 - 1e-9 * self.dt) => {
-                let edge = self.edge_at_stations(sc, side_velocity);
-                self.layer = Some(BodyLayer::start(cfg, self.speed, self.length, &edge));
+        if !self.layers.is_empty() {
+            if let Some(both) = level {
+                for (layer, l) in self.layers.iter_mut().zip(&both.0) {
+                    layer.accept(l.clone());
+                }
             }
-            _ => {}
+        } else if self.start.is_some_and(|t0| t >= t0 - 1e-9 * self.dt) {
+            self.layers = strips
+                .iter()
+                .map(|strip| {
+                    let edge = self.edge_at_stations(sc, &strip.side_velocity);
+                    BodyLayer::start(cfg, self.speed, self.length, &edge)
+                })
+                .collect();
         }
     }
 
-    /// The /drag message of a trial whose loads included the boundary layer.
+    /// The /drag message of a trial whose loads included the boundary layer: the first
+    /// strip's distributions (the 2D layer, or the lattice's centre strip) and the whole
+    /// body's drag, its coefficient on 0.5 rho U^2 l times the span.
     pub fn drag_record(
         &self,
         level: Option<&LayerLevel>,
         step: u64,
         t: f64,
     ) -> Option<messages::Drag> {
-        let ((level, friction), layer) = (level?.as_ref(), self.layer.as_ref()?);
+        let ((levels, friction), layer) = (level?.as_ref(), self.layers.first()?);
+        let level = &levels[0];
         let [upper, lower] = layer.drag_per_length(level);
         let [backflow_upper, backflow_lower] = level.backflow();
         Some(messages::Drag {
@@ -126,7 +155,8 @@ impl ViscousCoupling {
             edge_upper: level.edge[0].clone(),
             edge_lower: level.edge[1].clone(),
             total: friction.drag.iter().sum(),
-            cd: friction.drag.iter().sum::<f64>() / (0.5 * self.speed.powi(2) * self.length),
+            cd: friction.drag.iter().sum::<f64>()
+                / (0.5 * self.speed.powi(2) * self.length * self.span),
             backflow: backflow_upper.iter().chain(&backflow_lower).any(|&b| b),
             backflow_upper,
             backflow_lower,

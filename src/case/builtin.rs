@@ -31,6 +31,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ),
     ("impulsive3d", include_str!("builtin/impulsive3d.toml")),
     ("heave-ar8", include_str!("builtin/heave-ar8.toml")),
+    ("waving3d-ar20", include_str!("builtin/waving3d-ar20.toml")),
 ];
 
 /// The TOML text of the built-in case `name`.

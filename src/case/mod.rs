@@ -298,6 +298,8 @@ pub struct BodySection {
     #[serde(default = "one")]
     pub l: f64,
     /// Body mass per unit span M_b (eq 3.1), uniformly distributed; 0 for a massless plate.
+    /// For the lattice (`flow.model = "lattice"`) the whole body's mass over the span 2 l_Y,
+    /// as its loads are the whole body's (Section 4.6.1: 1.3 at AR 20 is 0.065 per span).
     #[serde(rename = "M_b", default)]
     pub mass: f64,
     /// A tabulated mass distribution m_b(s) instead of the uniform M_b / l.
@@ -931,7 +933,7 @@ impl Case {
         // at the water's density). Over 1 is denser than lead at that thickness (warning);
         // over 100 no body is that heavy and the recoil is round-off (error; 1e300
         // overflowed the inertia).
-        let mass = self.body_mass();
+        let mass = self.mass_per_span();
         if mass > 100.0 {
             let field = if self.body.mass_table.is_some() {
                 "body.mass_table.m_b"
@@ -1001,7 +1003,8 @@ impl Case {
         }
     }
 
-    /// The body's mass per span: M_b, or the integral of the mass table (trapezoidal).
+    /// The body's mass M_b (per unit span in 2D, the whole body's for the lattice), or the
+    /// integral of the mass table (trapezoidal).
     pub fn body_mass(&self) -> f64 {
         match &self.body.mass_table {
             Some(t) => {
@@ -1290,6 +1293,21 @@ impl Case {
                 omega,
             }),
         }
+    }
+
+    /// The span the body's loads and mass are over: the lattice's whole span 2 l_Y = AR l,
+    /// or 1 for a 2D model's loads per unit span.
+    pub fn span(&self) -> f64 {
+        match (self.flow.model, self.flow.aspect_ratio) {
+            (FlowKind::Lattice, Some(ar)) => ar * self.body.l,
+            _ => 1.0,
+        }
+    }
+
+    /// The body's mass per unit span: [`Case::body_mass`] over [`Case::span`] (a 3D body's
+    /// M_b is its whole mass).
+    pub fn mass_per_span(&self) -> f64 {
+        self.body_mass() / self.span()
     }
 
     /// Mass per unit length m_b(s) (eq 3.1): the table's, or uniform M_b / l.

@@ -16,7 +16,7 @@
 //! The wake's vorticity is not modelled (as in the theory), so there is no flow field away
 //! from the body.
 
-use super::{FlowModel, Impulse, RateHistory, Trial, WakeState};
+use super::{FlowModel, Impulse, LayerStrip, RateHistory, Trial, WakeState};
 use crate::Vec2;
 use crate::beam::PointLoad;
 use crate::body::wedge;
@@ -171,7 +171,7 @@ impl FlowModel for ElongatedBody {
                 nose: Vec2::zeros(),
             },
             sc,
-            side_velocity: [slide.clone(), slide],
+            layer_strips: LayerStrip::unit([slide.clone(), slide]),
             dp,
             gamma: vec![0.0; n],
             geom,

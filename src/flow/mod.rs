@@ -29,11 +29,11 @@ pub struct Trial<X> {
     /// The loads on each segment and the nose load, before skin friction.
     pub hydro: HydroLoads,
     /// Arc lengths of the model's distribution along the body (the panels' collocation
-    /// points), where `side_velocity`, `dp` and `gamma` are given.
+    /// points), where the strips' side velocities, `dp` and `gamma` are given.
     pub sc: Vec<f64>,
-    /// Outer velocity relative to the body on the upper (+normal) and lower side at `sc`:
-    /// the boundary layer's edge velocity (2.71).
-    pub side_velocity: Sides<Vec<f64>>,
+    /// The boundary layer's quasi-2D sections: one for a 2D model, one per strip of the
+    /// lattice's half span.
+    pub layer_strips: Vec<LayerStrip>,
     /// The recorded distribution along the body: the pressure jump dp (or its equivalent,
     /// the normal load per unit length) and the bound circulation (zero where the model has
     /// none).
@@ -41,6 +41,27 @@ pub struct Trial<X> {
     pub gamma: Vec<f64>,
     /// The model's own part of the trial (what `commit` needs).
     pub model: X,
+}
+
+/// A quasi-2D section of the body for the boundary layer: the outer velocity relative to the
+/// body on the upper (+normal) and lower side at the trial's `sc` (the layer's edge velocity,
+/// 2.71), and the span the section stands for, by which its skin friction per unit span is
+/// multiplied: 1 for a 2D model (loads per unit span), a lattice strip's width over both
+/// halves of the body.
+#[derive(Clone, Debug)]
+pub struct LayerStrip {
+    pub width: f64,
+    pub side_velocity: Sides<Vec<f64>>,
+}
+
+impl LayerStrip {
+    /// The one section of a 2D model.
+    pub fn unit(side_velocity: Sides<Vec<f64>>) -> Vec<Self> {
+        vec![LayerStrip {
+            width: 1.0,
+            side_velocity,
+        }]
+    }
 }
 
 /// The fluid impulse of a flow (rho = 1): linear, I = sum Gamma_k (-Z_k, X_k) over all point

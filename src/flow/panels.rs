@@ -14,7 +14,7 @@ use super::kernel::Kernel;
 use super::loads::{pressure_jump, side_velocities, suction_force, tangential_slip};
 use super::panel2d::{FactoredInfluence, Strengths};
 use super::wake::Wake;
-use super::{FlowModel, Impulse, RateHistory, Trial, Truncated, WakeState, all_finite};
+use super::{FlowModel, Impulse, LayerStrip, RateHistory, Trial, Truncated, WakeState, all_finite};
 use crate::Vec2;
 use crate::beam::PointLoad;
 use crate::body::{Body, BodyGeometry, HydroLoads, quarter_turn};
@@ -221,7 +221,7 @@ impl FlowModel for PanelModel {
             },
             geom,
             sc: body.colloc_s.clone(),
-            side_velocity,
+            layer_strips: LayerStrip::unit(side_velocity),
             dp,
             gamma: strengths.bound.clone(),
             model: PanelTrial {

@@ -761,7 +761,7 @@ pub const PITCH_HEAVE_GARRICK: [&str; 2] = ["body.N=80", "time.steps_per_period=
 type Group = (&'static str, fn() -> Vec<Anchor>);
 
 /// The anchor groups of `undulate validate`, in table order.
-const GROUPS: [Group; 20] = [
+const GROUPS: [Group; 21] = [
     ("Theodorsen", theodorsen_table),
     ("steady plate", || steady_plate(40)),
     ("Wagner", || wagner(50, None)),
@@ -798,6 +798,7 @@ const GROUPS: [Group; 20] = [
         vec![super::elongated_body::lighthill_1960()]
     }),
     ("eel-ebt", || super::elongated_body::recoil_and_beam(4.0)),
+    ("waving3d-ar20", super::large_aspect::against_2d),
 ];
 
 /// The names of the anchor groups, for `undulate validate --group`.

@@ -3,6 +3,7 @@
 
 pub mod anchors;
 pub mod elongated_body;
+pub mod large_aspect;
 pub mod lighthill;
 pub mod theory;
 pub mod viscous;

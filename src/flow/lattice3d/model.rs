@@ -9,11 +9,14 @@ use super::wake::Wake3d;
 use super::{FactoredLattice, Lattice, Span, at_span, steady_wake};
 use crate::beam::PointLoad;
 use crate::body::{Body, BodyGeometry, HydroLoads};
+use crate::boundary_layer::body::Sides;
 use crate::case::Case;
 use crate::flow::kernel::Kernel;
 use crate::flow::kernel3d::{RingLattice, Segments};
 use crate::flow::loads::side_velocities;
-use crate::flow::{FlowModel, Impulse, RateHistory, Surface, Trial, WakeState, all_finite};
+use crate::flow::{
+    FlowModel, Impulse, LayerStrip, RateHistory, Surface, Trial, WakeState, all_finite,
+};
 use crate::kinematics::{BodySamples, Frame};
 use crate::recoil::TrialFrame;
 use crate::{Vec2, Vec3};
@@ -68,6 +71,33 @@ pub struct LatticeTrial {
     /// Force per unit length at each chordwise station over the whole span.
     pub strips: Vec<Vec2>,
     pub suction: Suction,
+}
+
+impl LatticeTrial {
+    /// Strip j's chordwise vortex strengths, Gamma_i,j - Gamma_i-1,j.
+    pub fn chordwise_strengths(&self, j: usize) -> Vec<f64> {
+        let n_y = self.lattice.n_y();
+        (0..self.lattice.n_x)
+            .map(|i| {
+                let ahead = if i > 0 {
+                    self.ring_gamma[(i - 1) * n_y + j]
+                } else {
+                    0.0
+                };
+                self.ring_gamma[i * n_y + j] - ahead
+            })
+            .collect()
+    }
+
+    /// Strip j as a quasi-2D section for the boundary layer (issue 11): its tangential slip
+    /// along the chord and the jump of its chordwise vortex sheet, as a 2D panel's (2.71).
+    pub fn strip_side_velocities(&self, geom: &BodyGeometry, j: usize) -> Sides<Vec<f64>> {
+        let n_y = self.lattice.n_y();
+        let slip_t: Vec<f64> = (0..self.lattice.n_x)
+            .map(|i| self.slip[i * n_y + j].dot(&self.lattice.tangent[i]))
+            .collect();
+        side_velocities(geom, &slip_t, &self.chordwise_strengths(j))
+    }
 }
 
 impl LatticeModel {
@@ -318,22 +348,12 @@ impl FlowModel for LatticeModel {
                 }]
             })
             .collect();
-        // The centre strip as the boundary layer's quasi-2D section: its tangential slip and
-        // chordwise vortex strengths Gamma_i,0 - Gamma_i-1,0.
-        let centre: Vec<f64> = (0..geom.n())
-            .map(|i| {
-                let ahead = if i > 0 {
-                    solved.ring_gamma[(i - 1) * n_y]
-                } else {
-                    0.0
-                };
-                solved.ring_gamma[i * n_y] - ahead
+        let layer_strips = (0..n_y)
+            .map(|j| LayerStrip {
+                width: lat.span.halves() * lat.span.dl(j),
+                side_velocity: solved.strip_side_velocities(&geom, j),
             })
             .collect();
-        let slip_t: Vec<f64> = (0..geom.n())
-            .map(|i| solved.slip[i * n_y].dot(&lat.tangent[i]))
-            .collect();
-        let side_velocity = side_velocities(&geom, &slip_t, &centre);
         let dp = (0..geom.n())
             .map(|i| {
                 let n = lat.station_normal[i];
@@ -347,9 +367,9 @@ impl FlowModel for LatticeModel {
             },
             geom,
             sc: body.colloc_s.clone(),
-            side_velocity,
+            layer_strips,
             dp,
-            gamma: centre,
+            gamma: solved.chordwise_strengths(0),
             model: solved,
         }
     }
