@@ -36,6 +36,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "swimmer3d-large",
         include_str!("builtin/swimmer3d-large.toml"),
     ),
+    ("waving3d-ar20", include_str!("builtin/waving3d-ar20.toml")),
 ];
 
 /// The TOML text of the built-in case `name`.
