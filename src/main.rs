@@ -1141,7 +1141,17 @@ fn plot(
 }
 
 /// Wall time of every step of a run into `sinks`, and whether recoil was active.
-fn timed_run(case: &Case, mut sinks: Vec<Box<dyn Sink>>) -> anyhow::Result<Vec<(f64, bool, u64)>> {
+/// One step's wall time as `bench` sees it, with what the step did.
+struct StepTiming {
+    secs: f64,
+    recoil: bool,
+    evaluations: u64,
+    /// 3D: the wake's ring rows and rings per row (0 in 2D).
+    wake_rows: u64,
+    wake_span: u64,
+}
+
+fn timed_run(case: &Case, mut sinks: Vec<Box<dyn Sink>>) -> anyhow::Result<Vec<StepTiming>> {
     let sim = Simulation::new(case).map_err(UsageError::from)?;
     let mut out = Vec::new();
     let mut last = Instant::now();
@@ -1149,11 +1159,13 @@ fn timed_run(case: &Case, mut sinks: Vec<Box<dyn Sink>>) -> anyhow::Result<Vec<(
         &mut sinks,
         |rec| {
             let now = Instant::now();
-            out.push((
-                (now - last).as_secs_f64(),
-                rec.recoil.active,
-                rec.recoil.evaluations,
-            ));
+            out.push(StepTiming {
+                secs: (now - last).as_secs_f64(),
+                recoil: rec.recoil.active,
+                evaluations: rec.recoil.evaluations,
+                wake_rows: rec.wake.n_rows,
+                wake_span: rec.wake.n_span,
+            });
             last = now;
         },
         None,
@@ -1202,6 +1214,100 @@ fn bench_wake_summation() {
         1e3 * tree_s,
         direct_s / tree_s
     );
+}
+
+/// Cost per step against the size of a 3D ring wake (unique segments of the half wake;
+/// the images double the evaluations), from the run's own steps: the direct sum's curve
+/// (spec lattice3d.md 8, performance model).
+fn bench_wake_cost3d(run: &[StepTiming]) {
+    let segments = |s: &StepTiming| {
+        let (rows, cols) = (s.wake_rows, s.wake_span);
+        if rows == 0 {
+            0
+        } else {
+            (rows + 1) * cols + rows * (cols + 1)
+        }
+    };
+    // Steps 1, 2, 4, 8, ... and the last: each a mean over the 5 steps up to it.
+    let mut at: Vec<usize> = (0..)
+        .map(|p| 1usize << p)
+        .take_while(|&k| k < run.len())
+        .collect();
+    at.push(run.len());
+    let cells: Vec<String> = at
+        .iter()
+        .map(|&k| {
+            let window = &run[k.saturating_sub(5)..k];
+            let ms = 1e3 * window.iter().map(|s| s.secs).sum::<f64>() / window.len() as f64;
+            format!("{} {:.3}", segments(&run[k - 1]), ms)
+        })
+        .collect();
+    say!(
+        "3D cost per step against wake size (wake segments, ms/step): {}",
+        cells.join("; ")
+    );
+}
+
+/// Floating-point operations of one target-segment pair in the 3D kernel's velocity sum
+/// with images, counted from `Segments::sum_with` (Rankine core): at P, r1, r2, r0 9, r1 x r2
+/// 9, |r1 x r2|^2, |r0|^2, |r1|^2, |r2|^2, r0.r1, r0.r2 30, the along-segment factor 5 (2
+/// square roots, 2 divisions), the core law 2 (1 division), the end-point mask 1, the
+/// coefficient and its vector 4: 60; at RP the same less the 10 that depend on the segment
+/// only: 50; the image's reflection 3 and the Gamma-weighted sum 6. 119 for the 2
+/// evaluations (P and RP), a square root or a division counted as one.
+const KERNEL3D_FLOPS_PER_PAIR: f64 = 119.0;
+
+/// Throughput of the 3D segment kernel (`Segments::velocities` with images) on a wake-like
+/// lattice of 200 x 16 rings at its own nodes: segment evaluations (P and its image RP
+/// count two) per second, on one thread and on all, and the flop rate from
+/// [`KERNEL3D_FLOPS_PER_PAIR`]. The fastest of three.
+fn bench_kernel3d() -> anyhow::Result<()> {
+    use undulate::flow::kernel::{CoreModel, Kernel};
+    use undulate::flow::kernel3d::RingLattice;
+    let (rows, cols) = (200, 16);
+    let nodes: Vec<undulate::Vec3> = (0..=rows)
+        .flat_map(|r| {
+            (0..=cols).map(move |c| {
+                let x = 0.04 * r as f64;
+                undulate::Vec3::new(x, 0.25 * c as f64, 0.05 * (2.0 * x).sin())
+            })
+        })
+        .collect();
+    let lattice = RingLattice { rows, cols, nodes };
+    let gamma: Vec<f64> = (0..lattice.n_rings())
+        .map(|k| 1e-3 * ((k % 7) as f64 - 3.0))
+        .collect();
+    let segs = lattice.segments(&gamma);
+    let kernel = Kernel {
+        model: CoreModel::Rankine,
+        radius: 1e-3,
+    };
+    let pairs = (lattice.nodes.len() * segs.len()) as f64;
+    let fastest = || -> f64 {
+        (0..3)
+            .map(|_| {
+                let start = Instant::now();
+                let v = segs.velocities(&kernel, &lattice.nodes, true);
+                std::hint::black_box(v);
+                start.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()?
+        .install(fastest);
+    let all = fastest();
+    say!(
+        "kernel3d: {} targets x {} segments with images: {:.3e} segment evaluations/s on one thread ({:.2} GFLOP/s at {KERNEL3D_FLOPS_PER_PAIR} flops per pair), {:.3e}/s on {} threads",
+        lattice.nodes.len(),
+        segs.len(),
+        2.0 * pairs / one,
+        1e-9 * pairs * KERNEL3D_FLOPS_PER_PAIR / one,
+        2.0 * pairs / all,
+        rayon::current_num_threads()
+    );
+    Ok(())
 }
 
 /// The cost of a 100 x 80 PIV comparison against the last step of a recording (spec piv.md
@@ -1271,20 +1377,20 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
     let dir = std::env::temp_dir().join(format!("undulate-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let ms = |v: &[f64]| 1e3 * v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let best = |case: &Case| -> anyhow::Result<Vec<(f64, bool, u64)>> {
+    let best = |case: &Case| -> anyhow::Result<Vec<StepTiming>> {
         let mut runs = Vec::new();
         for _ in 0..REPEATS {
             runs.push(timed_run(case, Vec::new())?);
         }
-        let total = |r: &Vec<(f64, bool, u64)>| r.iter().map(|s| s.0).sum::<f64>();
+        let total = |r: &Vec<StepTiming>| r.iter().map(|s| s.secs).sum::<f64>();
         Ok(runs
             .into_iter()
             .min_by(|a, b| total(a).total_cmp(&total(b)))
             .expect("REPEATS > 0"))
     };
     let bare = best(&case)?;
-    let active: Vec<bool> = bare.iter().map(|s| s.1).collect();
-    let all: Vec<f64> = bare.iter().map(|s| s.0).collect();
+    let active: Vec<bool> = bare.iter().map(|s| s.recoil).collect();
+    let all: Vec<f64> = bare.iter().map(|s| s.secs).collect();
     say!(
         "{}: {} steps, {:.3} ms/step without sinks",
         case.name,
@@ -1296,15 +1402,19 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
         plain_case.recoil.enabled = false;
         plain_case.recoil.streamwise = false;
         let plain = best(&plain_case)?;
-        let pick = |run: &[(f64, bool, u64)]| -> Vec<f64> {
+        let pick = |run: &[StepTiming]| -> Vec<f64> {
             run.iter()
                 .zip(&active)
                 .filter(|(_, a)| **a)
-                .map(|(s, _)| s.0)
+                .map(|(s, _)| s.secs)
                 .collect()
         };
         let (recoil_ms, plain_ms) = (ms(&pick(&bare)), ms(&pick(&plain)));
-        let evals: Vec<f64> = bare.iter().filter(|s| s.1).map(|s| s.2 as f64).collect();
+        let evals: Vec<f64> = bare
+            .iter()
+            .filter(|s| s.recoil)
+            .map(|s| s.evaluations as f64)
+            .collect();
         say!(
             "recoil steps: {recoil_ms:.3} ms against {plain_ms:.3} ms for the same steps without recoil: {:.2} plain steps ({:.1} panel solves per step)",
             recoil_ms / plain_ms,
@@ -1318,9 +1428,8 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
         let mut inviscid = case.clone();
         inviscid.boundary_layer = None;
         let without = best(&inviscid)?;
-        let after = |run: &[(f64, bool, u64)]| -> Vec<f64> {
-            run.iter().skip(first).map(|s| s.0).collect()
-        };
+        let after =
+            |run: &[StepTiming]| -> Vec<f64> { run.iter().skip(first).map(|s| s.secs).collect() };
         let (with_ms, without_ms) = (ms(&after(&bare)), ms(&after(&without)));
         say!(
             "boundary layer: {with_ms:.3} ms against {without_ms:.3} ms for the same steps without it: {:.3} ms/step for both sides",
@@ -1356,6 +1465,9 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
     if case.flow.model == undulate::case::FlowKind::Panels {
         bench_piv(&dir.join("bench.mcap"), &dir)?;
         bench_wake_summation();
+    } else if case.flow.model == undulate::case::FlowKind::Lattice {
+        bench_wake_cost3d(&bare);
+        bench_kernel3d()?;
     }
     #[cfg(feature = "rerun")]
     {
