@@ -122,33 +122,68 @@ impl Segments {
         let inv = |den: f64| if den > 0.0 { 1.0 / den } else { 0.0 };
         match (kernel.model, images) {
             (CoreModel::Rankine, false) => {
-                self.sum_with::<false>(p, normal, out, |c2, r02| inv(c2.max(rc2 * r02)))
+                self.sum_fastest::<false>(p, normal, out, |c2, r02| inv(c2.max(rc2 * r02)))
             }
             (CoreModel::Rankine, true) => {
-                self.sum_with::<true>(p, normal, out, |c2, r02| inv(c2.max(rc2 * r02)))
+                self.sum_fastest::<true>(p, normal, out, |c2, r02| inv(c2.max(rc2 * r02)))
             }
             (CoreModel::Scully, false) => {
-                self.sum_with::<false>(p, normal, out, |c2, r02| inv(c2 + rc2 * r02))
+                self.sum_fastest::<false>(p, normal, out, |c2, r02| inv(c2 + rc2 * r02))
             }
             (CoreModel::Scully, true) => {
-                self.sum_with::<true>(p, normal, out, |c2, r02| inv(c2 + rc2 * r02))
+                self.sum_fastest::<true>(p, normal, out, |c2, r02| inv(c2 + rc2 * r02))
             }
             (CoreModel::ChorinBernard, false) => {
-                self.sum_with::<false>(p, normal, out, |c2, r02| {
+                self.sum_fastest::<false>(p, normal, out, |c2, r02| {
                     let c = c2.sqrt();
                     inv(c * c.max(rc * r02.sqrt()))
                 })
             }
-            (CoreModel::ChorinBernard, true) => self.sum_with::<true>(p, normal, out, |c2, r02| {
-                let c = c2.sqrt();
-                inv(c * c.max(rc * r02.sqrt()))
-            }),
+            (CoreModel::ChorinBernard, true) => {
+                self.sum_fastest::<true>(p, normal, out, |c2, r02| {
+                    let c = c2.sqrt();
+                    inv(c * c.max(rc * r02.sqrt()))
+                })
+            }
         }
+    }
+
+    /// [`Self::sum_with`] built for AVX2 as well as for the baseline target and chosen at run
+    /// time, so that a binary for any x86-64 runs the wide loop where the CPU has it: the
+    /// same operations in the same order (no FMA contraction), so the same numbers.
+    #[inline(always)]
+    fn sum_fastest<const IMAGES: bool>(
+        &self,
+        p: Vec3,
+        normal: Option<Vec3>,
+        out: &mut [f64],
+        law: impl Fn(f64, f64) -> f64,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.sum_avx2::<IMAGES>(p, normal, out, law) };
+        }
+        self.sum_with::<IMAGES>(p, normal, out, law)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn sum_avx2<const IMAGES: bool>(
+        &self,
+        p: Vec3,
+        normal: Option<Vec3>,
+        out: &mut [f64],
+        law: impl Fn(f64, f64) -> f64,
+    ) {
+        self.sum_with::<IMAGES>(p, normal, out, law)
     }
 
     /// The loop over segments: q = (Gamma / 4 pi) (r1 x r2) r0 . (r1/|r1| - r2/|r2|) f, with
     /// f the core model's 1/|r1 x r2|^2 law (eqs 4.16-4.17), at P and (with IMAGES) at RP.
-    /// No branch: masks select zero at the end points and where the law vanishes.
+    /// No branch: masks select zero at the end points and where the law vanishes. LANES
+    /// segments at a time from fixed-size chunks, so that each lane's arithmetic is the same
+    /// and the compiler packs the lanes into vector registers.
     #[inline(always)]
     fn sum_with<const IMAGES: bool>(
         &self,
@@ -158,60 +193,52 @@ impl Segments {
         law: impl Fn(f64, f64) -> f64,
     ) {
         let n = self.len();
-        let (ax, ay, az) = (&self.ax[..n], &self.ay[..n], &self.az[..n]);
-        let (bx, by, bz, g) = (
+        let columns = [
+            &self.ax[..n],
+            &self.ay[..n],
+            &self.az[..n],
             &self.bx[..n],
             &self.by[..n],
             &self.bz[..n],
-            &self.gamma[..n],
-        );
+        ];
+        let g = &self.gamma[..n];
         let eps2 = END_POINT * END_POINT;
-        // One target's contribution of segment k: the vector (r1 x r2) times its coefficient.
-        let one = |k: usize, px: f64, py: f64, pz: f64| -> [f64; 3] {
-            let (r1x, r1y, r1z) = (px - ax[k], py - ay[k], pz - az[k]);
-            let (r2x, r2y, r2z) = (px - bx[k], py - by[k], pz - bz[k]);
-            let (r0x, r0y, r0z) = (bx[k] - ax[k], by[k] - ay[k], bz[k] - az[k]);
-            let cx = r1y * r2z - r1z * r2y;
-            let cy = r1z * r2x - r1x * r2z;
-            let cz = r1x * r2y - r1y * r2x;
-            let c2 = cx * cx + cy * cy + cz * cz;
-            let r02 = r0x * r0x + r0y * r0y + r0z * r0z;
-            let n1 = r1x * r1x + r1y * r1y + r1z * r1z;
-            let n2 = r2x * r2x + r2y * r2y + r2z * r2z;
-            let d1 = r0x * r1x + r0y * r1y + r0z * r1z;
-            let d2 = r0x * r2x + r0y * r2y + r0z * r2z;
-            let along = d1 / n1.sqrt() - d2 / n2.sqrt();
-            let ok = n1 > eps2 * r02 && n2 > eps2 * r02;
-            let coef = if ok { along * law(c2, r02) } else { 0.0 };
-            [coef * cx, coef * cy, coef * cz]
-        };
         let scale = 1.0 / (4.0 * PI);
-        // q at P plus R q(RP), the image's.
-        let both = |k: usize| -> [f64; 3] {
-            let q = one(k, p.x, p.y, p.z);
-            if IMAGES {
-                let r = one(k, p.x, -p.y, p.z);
-                [q[0] + r[0], q[1] - r[1], q[2] + r[2]]
-            } else {
-                q
-            }
+        let p = [p.x, p.y, p.z];
+        let chunk = |v: &[f64], base: usize| -> [f64; LANES] {
+            v[base..base + LANES].try_into().expect("a whole chunk")
         };
+        let whole = n / LANES * LANES;
         match normal {
             None => {
-                // LANES independent partial sums, so that the loop vectorises; the same
-                // order every time.
+                // LANES independent partial sums; the same order every time.
                 let mut acc = [[0.0; LANES]; 3];
-                let whole = n / LANES * LANES;
                 for base in (0..whole).step_by(LANES) {
-                    for (lane, gk) in g[base..base + LANES].iter().enumerate() {
-                        for (a, qc) in acc.iter_mut().zip(both(base + lane)) {
-                            a[lane] += gk * qc;
+                    let c = columns.map(|v| chunk(v, base));
+                    let gk = chunk(g, base);
+                    for lane in 0..LANES {
+                        let q = with_image::<IMAGES>(
+                            [c[0][lane], c[1][lane], c[2][lane]],
+                            [c[3][lane], c[4][lane], c[5][lane]],
+                            p,
+                            eps2,
+                            &law,
+                        );
+                        for (a, qc) in acc.iter_mut().zip(q) {
+                            a[lane] += gk[lane] * qc;
                         }
                     }
                 }
-                for (k, gk) in g.iter().enumerate().skip(whole) {
-                    for (a, qc) in acc.iter_mut().zip(both(k)) {
-                        a[0] += gk * qc;
+                for k in whole..n {
+                    let q = with_image::<IMAGES>(
+                        [columns[0][k], columns[1][k], columns[2][k]],
+                        [columns[3][k], columns[4][k], columns[5][k]],
+                        p,
+                        eps2,
+                        &law,
+                    );
+                    for (a, qc) in acc.iter_mut().zip(q) {
+                        a[0] += g[k] * qc;
                     }
                 }
                 for (o, a) in out.iter_mut().zip(&acc) {
@@ -221,11 +248,63 @@ impl Segments {
             Some(nn) => {
                 let out = &mut out[..n];
                 for (k, o) in out.iter_mut().enumerate() {
-                    let q = both(k);
+                    let q = with_image::<IMAGES>(
+                        [columns[0][k], columns[1][k], columns[2][k]],
+                        [columns[3][k], columns[4][k], columns[5][k]],
+                        p,
+                        eps2,
+                        &law,
+                    );
                     *o = scale * (nn.x * q[0] + nn.y * q[1] + nn.z * q[2]);
                 }
             }
         }
+    }
+}
+
+/// The segment a -> b's (r1 x r2) times its coefficient at p (eqs 4.16-4.17), zero within
+/// END_POINT of its end points.
+#[inline(always)]
+fn induced(
+    a: [f64; 3],
+    b: [f64; 3],
+    p: [f64; 3],
+    eps2: f64,
+    law: &impl Fn(f64, f64) -> f64,
+) -> [f64; 3] {
+    let (r1x, r1y, r1z) = (p[0] - a[0], p[1] - a[1], p[2] - a[2]);
+    let (r2x, r2y, r2z) = (p[0] - b[0], p[1] - b[1], p[2] - b[2]);
+    let (r0x, r0y, r0z) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    let cx = r1y * r2z - r1z * r2y;
+    let cy = r1z * r2x - r1x * r2z;
+    let cz = r1x * r2y - r1y * r2x;
+    let c2 = cx * cx + cy * cy + cz * cz;
+    let r02 = r0x * r0x + r0y * r0y + r0z * r0z;
+    let n1 = r1x * r1x + r1y * r1y + r1z * r1z;
+    let n2 = r2x * r2x + r2y * r2y + r2z * r2z;
+    let d1 = r0x * r1x + r0y * r1y + r0z * r1z;
+    let d2 = r0x * r2x + r0y * r2y + r0z * r2z;
+    let along = d1 / n1.sqrt() - d2 / n2.sqrt();
+    let ok = n1 > eps2 * r02 && n2 > eps2 * r02;
+    let coef = if ok { along * law(c2, r02) } else { 0.0 };
+    [coef * cx, coef * cy, coef * cz]
+}
+
+/// q at P plus R q(RP), the image's, with IMAGES.
+#[inline(always)]
+fn with_image<const IMAGES: bool>(
+    a: [f64; 3],
+    b: [f64; 3],
+    p: [f64; 3],
+    eps2: f64,
+    law: &impl Fn(f64, f64) -> f64,
+) -> [f64; 3] {
+    let q = induced(a, b, p, eps2, law);
+    if IMAGES {
+        let r = induced(a, b, [p[0], -p[1], p[2]], eps2, law);
+        [q[0] + r[0], q[1] - r[1], q[2] + r[2]]
+    } else {
+        q
     }
 }
 
@@ -581,6 +660,42 @@ mod tests {
                 assert_eq!(seg.velocity(&kernel(m, rc), p, true), Vec3::zeros());
             }
             assert_eq!(seg.velocity(&SINGULAR, p, false), Vec3::zeros());
+        }
+    }
+
+    /// The AVX2 build of the loop gives the very numbers of the baseline build, with and
+    /// without a normal, over whole chunks and the remainder (31 segments).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_loop_equals_the_baseline_loop() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            println!("no AVX2 on this CPU: nothing to compare");
+            return;
+        }
+        let l = warped();
+        let gamma: Vec<f64> = (0..l.n_rings()).map(|k| 0.3 + 0.1 * k as f64).collect();
+        let segs = l.segments(&gamma);
+        let law = |c2: f64, r02: f64| {
+            let d = c2.max(1e-4 * r02);
+            if d > 0.0 { 1.0 / d } else { 0.0 }
+        };
+        let n = Vec3::new(0.1, -0.3, 1.0).normalize();
+        for p in [
+            Vec3::new(0.45, 0.35, 0.02),
+            Vec3::new(1.1, -0.4, -0.3),
+            l.node(1, 2),
+        ] {
+            let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+            segs.sum_with::<true>(p, None, &mut a, law);
+            // SAFETY: AVX2 checked above.
+            unsafe { segs.sum_avx2::<true>(p, None, &mut b, law) };
+            assert_eq!(a, b);
+            assert!(a.iter().any(|v| v.abs() > 1e-3), "{a:?}");
+            let (mut a, mut b) = (vec![0.0; segs.len()], vec![0.0; segs.len()]);
+            segs.sum_with::<false>(p, Some(n), &mut a, law);
+            // SAFETY: AVX2 checked above.
+            unsafe { segs.sum_avx2::<false>(p, Some(n), &mut b, law) };
+            assert_eq!(a, b);
         }
     }
 
