@@ -214,7 +214,15 @@ impl Segments {
                 // LANES independent partial sums; the same order every time.
                 let mut acc = [[0.0; LANES]; 3];
                 for base in (0..whole).step_by(LANES) {
-                    let c = columns.map(|v| chunk(v, base));
+                    // Written out: an array `map` here is left as a call with copies.
+                    let c = [
+                        chunk(columns[0], base),
+                        chunk(columns[1], base),
+                        chunk(columns[2], base),
+                        chunk(columns[3], base),
+                        chunk(columns[4], base),
+                        chunk(columns[5], base),
+                    ];
                     let gk = chunk(g, base);
                     for lane in 0..LANES {
                         let q = with_image::<IMAGES>(
