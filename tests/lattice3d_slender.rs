@@ -126,15 +126,22 @@ fn waving3d_ar02_thrust_matches_elongated_body_theory() {
 /// from N_Y 10 to 15 at N_X 60 (Fig. 4.12).
 #[test]
 fn waving3d_ar02_thrust_converges_in_the_span() {
+    let change = change_from_default("60 x 15", &["flow.n_span=15"]);
+    assert!(change.abs() < 0.03, "N_Y 10 -> 15: {change}");
+}
+
+/// The relative change of the mean thrust from the default 60 x 10 lattice to the one of
+/// `overrides` (named `label`), both printed with their run times.
+fn change_from_default(label: &str, overrides: &[&str]) -> f64 {
     let (base, t0) = mean_thrust(&[]);
-    let (fine, t1) = mean_thrust(&["flow.n_span=15"]);
+    let (fine, t1) = mean_thrust(overrides);
     let change = fine / base - 1.0;
     println!(
-        "AR 0.2: T / 2 l_Y 60 x 10 {base:.4e} ({t0:.1} s), 60 x 15 {fine:.4e} ({:+.2}%, \
+        "AR 0.2: T / 2 l_Y 60 x 10 {base:.4e} ({t0:.1} s), {label} {fine:.4e} ({:+.2}%, \
          {t1:.1} s)",
         100.0 * change
     );
-    assert!(change.abs() < 0.03, "N_Y 10 -> 15: {change}");
+    change
 }
 
 /// Criterion 12, convergence along the chord: under 3% from N_X 60 to 100 with
@@ -143,14 +150,7 @@ fn waving3d_ar02_thrust_converges_in_the_span() {
 #[test]
 #[ignore = "criterion 12 not met: -5.4% from N_X 60 to 100 (issue 11)"]
 fn waving3d_ar02_thrust_converges_along_the_chord() {
-    let (base, t0) = mean_thrust(&[]);
-    let (fine, t1) = mean_thrust(&["body.N=100", "time.steps_per_period=80"]);
-    let change = fine / base - 1.0;
-    println!(
-        "AR 0.2: T / 2 l_Y 60 x 10 {base:.4e} ({t0:.1} s), 100 x 10 {fine:.4e} ({:+.2}%, \
-         {t1:.1} s)",
-        100.0 * change
-    );
+    let change = change_from_default("100 x 10", &["body.N=100", "time.steps_per_period=80"]);
     assert!(change.abs() < 0.03, "N_X 60 -> 100: {change}");
 }
 

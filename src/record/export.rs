@@ -226,10 +226,9 @@ impl ParquetTable {
             names: layout.header().into_iter().map(String::from).collect(),
             columns: layout.columns.clone(),
         };
-        let name = layout.topic.trim_start_matches('/').replace('/', "_");
         Ok(ParquetTable {
             topic: layout.topic.clone(),
-            file: ParquetFile::create(file, &name, &rows)?,
+            file: ParquetFile::create(file, &table_name(&layout.topic), &rows)?,
             rows,
         })
     }
@@ -339,14 +338,15 @@ fn cell(v: &Value) -> String {
     }
 }
 
+/// A topic's table name: `/scene/wake` -> `scene_wake`.
+fn table_name(topic: &str) -> String {
+    topic.trim_start_matches('/').replace('/', "_")
+}
+
 /// The file name of a topic's table in an output directory: `/loads` -> `loads.csv` (or
 /// `loads.parquet`).
 pub fn file_name(topic: &str, format: Format) -> String {
-    format!(
-        "{}.{}",
-        topic.trim_start_matches('/').replace('/', "_"),
-        format.extension()
-    )
+    format!("{}.{}", table_name(topic), format.extension())
 }
 
 /// Checks every selection against the recording (its topics, the fields of each topic's
@@ -480,19 +480,16 @@ pub fn export(
     let result = partial
         .iter()
         .zip(&layouts)
-        .map(|(p, layout)| match format {
-            Format::Csv => std::fs::File::create(p)
-                .map(|f| {
-                    let w: Box<dyn Write> = Box::new(std::io::BufWriter::new(f));
+        .map(|(p, layout)| {
+            let file = std::fs::File::create(p)
+                .map_err(|e| ExportError(format!("--out: cannot write {}: {e}", p.display())))?;
+            Ok(match format {
+                Format::Csv => {
+                    let w: Box<dyn Write> = Box::new(std::io::BufWriter::new(file));
                     TableOut::Csv(csv::Writer::from_writer(w))
-                })
-                .map_err(|e| {
-                    ExportError(format!("--out: cannot write {}: {e}", p.display())).into()
-                }),
-            Format::Parquet => std::fs::File::create(p)
-                .map_err(|e| ExportError(format!("--out: cannot write {}: {e}", p.display())))
-                .map_err(anyhow::Error::from)
-                .and_then(|f| Ok(TableOut::Parquet(ParquetTable::new(f, layout)?))),
+                }
+                Format::Parquet => TableOut::Parquet(ParquetTable::new(file, layout)?),
+            })
         })
         .collect::<anyhow::Result<Vec<_>>>()
         .and_then(|outs| write_tables(rec, &layouts, outs));
