@@ -146,29 +146,38 @@ fn python_report(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
-/// Python's `mcap` package reads the same file: topics, counts, schemas, cl values.
+/// Python's `mcap` package reads the same file: topics, counts, schemas, cl values, in the
+/// default encoding (protobuf) and in JSON.
 #[test]
 fn python_mcap_reads_the_recording() {
     if !common::required(common::python_has("mcap"), "Python's mcap package") {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("w.mcap");
-    assert!(short_wagner(&out).status.success());
-    let report = python_report(&out);
-    let counts: BTreeMap<String, u64> = serde_json::from_value(report["counts"].clone()).unwrap();
-    assert_eq!(counts, TOPICS.iter().map(|t| (t.to_string(), 25)).collect());
-    assert_eq!(report["schema_encoding"], "jsonschema");
-    assert_eq!(report["message_encoding"], "json");
-    assert_eq!(report["compression"], "zstd");
     let case = Case::load("wagner", &["time.t_end=0.5".into()]).unwrap();
     let expect: Vec<f64> = undulate::sim::run_collect(&case)
         .unwrap()
         .iter()
         .map(|r| r.loads.cl)
         .collect();
-    let cl: Vec<f64> = serde_json::from_value(report["cl"].clone()).unwrap();
-    assert_eq!(cl, expect);
+    for (flags, schema, message) in [
+        (&[][..], "protobuf", "protobuf"),
+        (&["--encoding", "json"][..], "jsonschema", "json"),
+    ] {
+        let out = dir.path().join(format!("{message}.mcap"));
+        let args = ["run", "wagner", "--set", "time.t_end=0.5", "--out"];
+        let o = undulate(&[&args[..], &[out.to_str().unwrap()], flags].concat());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let report = python_report(&out);
+        let counts: BTreeMap<String, u64> =
+            serde_json::from_value(report["counts"].clone()).unwrap();
+        assert_eq!(counts, TOPICS.iter().map(|t| (t.to_string(), 25)).collect());
+        assert_eq!(report["schema_encoding"], schema);
+        assert_eq!(report["message_encoding"], message);
+        assert_eq!(report["compression"], "zstd");
+        let cl: Vec<f64> = serde_json::from_value(report["cl"].clone()).unwrap();
+        assert_eq!(cl, expect, "{message}");
+    }
 }
 
 /// Python reads the viscous and beam topics of a recording with the contract's fields

@@ -1,6 +1,6 @@
 """Message decoders for the official `mcap` reader, chosen by each channel's message encoding:
-JSON (the default of `undulate run`) and protobuf (through `mcap-protobuf-support`, installed
-with `pip install ./python[protobuf]`). Every decoder gives a dict of field name to value
+protobuf (the default of `undulate run`, through `mcap-protobuf-support`) and JSON
+(`--encoding json`). Every decoder gives a dict of field name to value
 (a number, bool, string, or a list for an array field)."""
 
 import json
@@ -8,6 +8,7 @@ from typing import Any, Callable, Optional
 
 from mcap.decoder import DecoderFactory
 from mcap.records import Schema
+from mcap_protobuf.decoder import DecoderFactory as Protobuf
 
 
 class JsonDecoderFactory(DecoderFactory):
@@ -40,13 +41,6 @@ class ProtobufDecoderFactory(DecoderFactory):
     ) -> Optional[Callable[[bytes], Any]]:
         if message_encoding != "protobuf":
             return None
-        try:
-            from mcap_protobuf.decoder import DecoderFactory as Protobuf
-        except ImportError as e:
-            raise RuntimeError(
-                "this recording's messages are protobuf: pip install 'undulate[protobuf]' "
-                "(mcap-protobuf-support)"
-            ) from e
         decode = Protobuf().decoder_for(message_encoding, schema)
         if decode is None:
             return None

@@ -15,6 +15,14 @@ from .decode import FACTORIES
 _STATIONS = ("s", "sc")
 
 
+def _omitted_when_zero(channel) -> list[str]:
+    """The fields a protobuf channel's messages hold that the JSON encoding leaves out when zero
+    or empty (its `omitted_when_zero` metadata): dropped when zero, so that either encoding
+    gives the same fields (a 2D message, for one, has none of the 3D fields)."""
+    listed = channel.metadata.get("omitted_when_zero", "")
+    return listed.split(",") if listed else []
+
+
 def open(path) -> "Recording":
     """Reads the recording at `path` (every message decoded, CRCs checked)."""
     return Recording(path)
@@ -32,6 +40,9 @@ class Recording:
             for schema, channel, _, decoded in reader.iter_decoded_messages(log_time_order=False):
                 if schema is not None and schema.name.startswith("foxglove."):
                     continue
+                for name in _omitted_when_zero(channel):
+                    if decoded.get(name, 0) in (0, []):
+                        decoded.pop(name, None)
                 self._messages.setdefault(channel.topic, []).append(decoded)
             self.metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
         for messages in self._messages.values():

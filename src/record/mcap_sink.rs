@@ -1,5 +1,5 @@
-//! The MCAP sink: JSON messages with JSON Schemas (and the Foxglove scene in protobuf), zstd
-//! chunks, indexes and statistics on.
+//! The MCAP sink: the data topics in protobuf (or JSON with JSON Schemas), the Foxglove scene in
+//! protobuf, zstd chunks, indexes and statistics on.
 
 use super::scene::{self, Scene};
 use super::topics::Encoding;
@@ -114,7 +114,15 @@ pub struct Channel<'a> {
     pub schema: &'a [u8],
     /// "json" or "protobuf".
     pub message_encoding: &'a str,
+    /// The channel's metadata (a protobuf data topic: [`OMITTED_WHEN_ZERO`]).
+    pub metadata: BTreeMap<String, String>,
 }
+
+/// A protobuf data channel's metadata key: the fields, comma-separated, that the JSON encoding
+/// leaves out when zero or empty. Protobuf cannot tell a zero from a field not written, so a
+/// reader that wants the JSON's fields drops these when they read as zero (the `undulate`
+/// Python package does; the Rust reader knows them from the message types).
+pub const OMITTED_WHEN_ZERO: &str = "omitted_when_zero";
 
 impl<'a> Channel<'a> {
     /// A channel of JSON messages with the JSON Schema `schema`.
@@ -125,6 +133,7 @@ impl<'a> Channel<'a> {
             schema_encoding: "jsonschema",
             schema: schema.as_bytes(),
             message_encoding: "json",
+            metadata: BTreeMap::new(),
         }
     }
 }
@@ -219,9 +228,7 @@ impl McapFile {
             let w = out.writer.as_mut().context("MCAP writer failed")?;
             let id = w
                 .add_schema(c.schema_name, c.schema_encoding, c.schema)
-                .and_then(|schema| {
-                    w.add_channel(schema, c.topic, c.message_encoding, &BTreeMap::new())
-                });
+                .and_then(|schema| w.add_channel(schema, c.topic, c.message_encoding, &c.metadata));
             let id = id.map_err(|e| out.fail(e))?;
             out.channels.push(id);
         }

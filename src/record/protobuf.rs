@@ -114,6 +114,11 @@ pub fn descriptor<T: Serialize + Default + JsonSchema>() -> Descriptor {
 }
 
 impl Descriptor {
+    /// The fields the JSON encoding leaves out when zero or empty, in declaration order.
+    pub fn omitted_when_zero(&self) -> &[&'static str] {
+        &self.optional
+    }
+
     /// The full message name, e.g. "undulate.Body" (the MCAP schema name).
     pub fn full_name(&self) -> String {
         format!("{PACKAGE}.{}", self.name)

@@ -3,7 +3,7 @@
 //! shows the swimmer. The lab frame is `lab` (X, Y, Z as DESIGN.md: swimming in -X, lateral
 //! Z, span Y); a 2D body is drawn in the X-Z plane (Y = 0).
 
-use super::mcap_sink::{Channel, log_time};
+use super::mcap_sink::{Channel, OMITTED_WHEN_ZERO, log_time};
 use super::topics::{Encoding, TOPICS, Topic};
 use super::{Due, StepRecord, TopicId};
 use foxglove::Encode;
@@ -11,6 +11,7 @@ use foxglove::messages::{
     Color, FrameTransform, LinePrimitive, PackedElementField, PointCloud, Pose, Quaternion,
     SceneEntity, SceneUpdate, Timestamp, Vector3, line_primitive, packed_element_field,
 };
+use std::collections::BTreeMap;
 
 /// The lab frame: at rest with the fluid at infinity.
 pub const LAB: &str = "lab";
@@ -35,6 +36,7 @@ impl SceneTopic {
             schema_encoding: &self.schema.encoding,
             schema: &self.schema.data,
             message_encoding: "protobuf",
+            metadata: BTreeMap::new(),
         }
     }
 }
@@ -104,12 +106,22 @@ impl Scene {
     /// their schemas (`data`, as [`data_schemas`] gives them), then the scene.
     pub fn channels<'a>(&'a self, data: &'a [(Topic, Vec<u8>)], e: Encoding) -> Vec<Channel<'a>> {
         data.iter()
-            .map(|(t, schema)| Channel {
-                topic: t.topic,
-                schema_name: t.schema_name,
-                schema_encoding: e.schema_encoding(),
-                schema,
-                message_encoding: e.message_encoding(),
+            .map(|(t, schema)| {
+                let omitted = t.id.proto().omitted_when_zero().join(",");
+                let metadata = match e {
+                    Encoding::Protobuf if !omitted.is_empty() => {
+                        BTreeMap::from([(OMITTED_WHEN_ZERO.to_string(), omitted)])
+                    }
+                    _ => BTreeMap::new(),
+                };
+                Channel {
+                    topic: t.topic,
+                    schema_name: t.schema_name,
+                    schema_encoding: e.schema_encoding(),
+                    schema,
+                    message_encoding: e.message_encoding(),
+                    metadata,
+                }
             })
             .chain(self.topics.iter().map(SceneTopic::channel))
             .collect()

@@ -27,10 +27,23 @@ FOXGLOVE = {
 
 
 class JsonDecoderFactory(DecoderFactory):
-    """The data topics: JSON messages."""
+    """The data topics written with `--encoding json`."""
 
     def decoder_for(self, message_encoding, schema):
         return json.loads if message_encoding == "json" else None
+
+
+def as_dict(value):
+    """A data message as a dict: JSON as decoded, protobuf field by field (repeated as lists)."""
+    if isinstance(value, dict):
+        return value
+    out = {}
+    for field in value.DESCRIPTOR.fields:
+        v = getattr(value, field.name)
+        repeated = getattr(field, "is_repeated", None)
+        repeated = repeated if repeated is not None else field.label == field.LABEL_REPEATED
+        out[field.name] = list(v) if repeated else v
+    return out
 
 
 def midline(m):
@@ -68,7 +81,7 @@ with open(sys.argv[1], "rb") as f:
         decoded[channel.topic] += 1
         typed = FOXGLOVE.get(schema.name)
         if typed is None:
-            data[(channel.topic, message.log_time)] = value
+            data[(channel.topic, message.log_time)] = as_dict(value)
             continue
         again = typed.FromString(message.data)
         same = MessageToDict(again) == MessageToDict(value)
