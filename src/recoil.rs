@@ -191,7 +191,8 @@ pub struct RecoilProblem {
     d1: Vector3<f64>,
     #[serde(with = "crate::serde_points::vector3")]
     d2: Vector3<f64>,
-    /// Magnitude of the hydrodynamic force at the last recoil step (residual scale).
+    /// The largest magnitude of the hydrodynamic force at the recoil steps so far (the
+    /// residual scale: a peak, since on a massless body the force the recoil leaves tends to 0).
     force_scale: Option<f64>,
 }
 
@@ -314,7 +315,7 @@ impl RecoilProblem {
         };
         let guess = self.extrapolate();
         // Residuals on the scale of the hydrodynamic force (the moment divided by the body
-        // length): the last step's, or at the first recoil step the first guess's.
+        // length): its peak over the recoil steps so far, the first guess's included.
         let mut extra = 0;
         let force_scale = match self.force_scale {
             Some(f) => f,
@@ -379,7 +380,7 @@ impl RecoilProblem {
         else {
             unreachable!("the solver returns an evaluated iterate");
         };
-        self.force_scale = Some(force(&trial).max(1e-12));
+        self.force_scale = Some(force(&trial).max(force_scale));
         self.push(u);
         Ok(Solved {
             trial,

@@ -265,3 +265,48 @@ fn tabulated_wave_and_mass_reproduce_the_analytic_ones() {
     );
     assert!(worst < 1e-3 * peak && worst_r < 1e-4);
 }
+
+/// A massless heaving plate with the recoil on (2D and the AR 8 lattice): no mass and no
+/// external force, so the fluid's impulse must stay at its initial zero, and the only solution
+/// is the plate holding still in the lab, the recoil cancelling the heave (R = H - h) and no
+/// circulation bound or shed. Its lab velocity is zero to the solver's tolerance; its
+/// position drifts by what differencing R against the analytic heave leaves: second order,
+/// 0.42 (omega dt)^2 H at both 200 and 25 steps a period.
+/// (The residual scale was the last step's force, which on this body tends to 0: the solver
+/// then stalled, at step 2 in 2D and step 40 on the lattice.)
+#[test]
+fn a_massless_heaving_plate_with_recoil_holds_still() {
+    for (name, set) in [
+        ("heave-garrick", &["time.periods=2"][..]),
+        ("heave-ar8", &[][..]),
+    ] {
+        let mut set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        set.push("recoil.enabled=true".into());
+        let case = Case::load(name, &set).unwrap();
+        let recs = run_collect(&case).unwrap();
+        let h0 = 0.05;
+        let largest = |f: fn(&StepRecord) -> &[f64]| {
+            recs.iter()
+                .flat_map(|r| f(r).iter().map(|v| v.abs()))
+                .fold(0.0, f64::max)
+        };
+        let speed = largest(|r| &r.body.w);
+        let bound = largest(|r| &r.loads.gamma);
+        let shed = largest(|r| &r.wake.gamma);
+        let moved = recs
+            .iter()
+            .flat_map(|r| r.body.z.iter().map(|z| (z - h0).abs()))
+            .fold(0.0, f64::max);
+        let reach = recs.iter().map(|r| r.recoil.r_z.abs()).fold(0.0, f64::max);
+        let omega_dt = 2.0 * std::f64::consts::PI / steps_per_period(&case) as f64;
+        let drift = moved / (h0 * omega_dt.powi(2));
+        println!(
+            "{name}: {} steps; lab velocity up to {speed:.1e}, |Gamma| up to {bound:.1e} bound and {shed:.1e} shed; the plate drifted {moved:.1e} = {drift:.3} (omega dt)^2 H (R up to {reach:.4})",
+            recs.len()
+        );
+        assert!(recs.iter().all(|r| r.recoil.active));
+        assert!(reach > 1.9 * h0, "{name}: R reaches {reach}");
+        assert!(speed < 1e-9 && bound < 1e-9 && shed < 1e-9, "{name}");
+        assert!(drift < 0.5, "{name}: drifted {moved:e}");
+    }
+}
