@@ -13,6 +13,7 @@ pub mod beam;
 pub mod body;
 pub mod boundary_layer;
 pub mod case;
+pub mod clock;
 pub mod field;
 pub mod flow;
 pub mod free_swimming;

@@ -6,6 +6,7 @@
 //! backtracking line search on |F|^2, and a fresh finite-difference Jacobian (full Newton)
 //! whenever Broyden's direction fails to descend.
 
+use crate::clock::{bdf2_accel, bdf2_rate};
 use crate::kinematics::Frame;
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -191,6 +192,9 @@ pub struct RecoilProblem {
     d1: Vector3<f64>,
     #[serde(with = "crate::serde_points::vector3")]
     d2: Vector3<f64>,
+    /// The steps the increments d1 and d2 were taken over (absent: `dt`, steps of one size).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    spacing: Option<[f64; 2]>,
     /// The largest magnitude of the hydrodynamic force at the recoil steps so far (the
     /// residual scale: a peak, since on a massless body the force the recoil leaves tends to 0).
     force_scale: Option<f64>,
@@ -254,13 +258,27 @@ impl RecoilProblem {
         self
     }
 
+    /// Sets the length of the steps to come (a run's step can change once, Table 4.3).
+    pub fn set_step(&mut self, dt: f64) {
+        if dt != self.dt {
+            self.spacing = Some(self.spacings());
+            self.dt = dt;
+        }
+    }
+
+    /// The steps of the last two increments.
+    fn spacings(&self) -> [f64; 2] {
+        self.spacing.unwrap_or([self.dt; 2])
+    }
+
     /// The trial frame for the increment `u`: x = x_{k-1} + u, dx/dt = (3u - d1) / 2dt and
-    /// d2x/dt2 = (u - d1) / dt^2, the second-order backward differences of eqs 3.17-3.18.
+    /// d2x/dt2 = (u - d1) / dt^2, the second-order backward differences of eqs 3.17-3.18
+    /// (on steps of any size, [`crate::clock::bdf2_rate`]).
     pub fn frame(&self, u: Vector3<f64>) -> TrialFrame {
-        let dt = self.dt;
+        let (dt, h1) = (self.dt, self.spacings()[0]);
         let x = self.last + u;
-        let rate = (3.0 * u - self.d1) / (2.0 * dt);
-        let accel = (u - self.d1) / (dt * dt);
+        let rate = u.zip_map(&self.d1, |a, b| bdf2_rate(a, b, dt, h1));
+        let accel = u.zip_map(&self.d1, |a, b| bdf2_accel(a, b, dt, h1));
         TrialFrame {
             now: Frame {
                 speed: self.speed,
@@ -285,15 +303,21 @@ impl RecoilProblem {
     }
 
     /// First guess by quadratic extrapolation, x_k = 3x_{k-1} - 3x_{k-2} + x_{k-3} (eq 3.23),
-    /// as the increment 2 d1 - d2.
+    /// as the increment 2 d1 - d2; across a change of step, the last increment's rate.
     fn extrapolate(&self) -> Vector3<f64> {
-        2.0 * self.d1 - self.d2
+        match self.spacings() {
+            [h1, h2] if h1 == self.dt && h2 == self.dt => 2.0 * self.d1 - self.d2,
+            [h1, _] => self.d1 * (self.dt / h1),
+        }
     }
 
     fn push(&mut self, u: Vector3<f64>) {
         self.d2 = self.d1;
         self.d1 = u;
         self.last += u;
+        if let Some([h1, _]) = self.spacing {
+            self.spacing = Some([self.dt, h1]).filter(|&[a, b]| a != self.dt || b != self.dt);
+        }
     }
 
     /// Solves this step's recoil. `trial` evaluates the body in a trial frame; for a column

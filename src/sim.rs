@@ -8,6 +8,7 @@ use crate::body::{Body, BodyLoads, Forces, HydroLoads};
 use crate::boundary_layer::coupling::{LayerLevel, StepGuess, ViscousCoupling};
 use crate::boundary_layer::keller::NotConverged;
 use crate::case::{Case, CaseError, FlowKind};
+use crate::clock::Clock;
 use crate::flow::elongated_body::ElongatedBody;
 use crate::flow::lattice3d::model::LatticeModel;
 use crate::flow::panels::PanelModel;
@@ -87,7 +88,7 @@ struct State<M> {
 /// A run of one flow model.
 struct Runner<M> {
     body: Body,
-    dt: f64,
+    clock: Clock,
     speed: f64,
     recoil_start: Option<f64>,
     beam: Option<beam::BeamModel>,
@@ -109,7 +110,8 @@ trait Stepper {
 }
 
 impl<M: FlowModel> Runner<M> {
-    fn new(case: &Case, dt: f64, model: M) -> Self {
+    fn new(case: &Case, clock: Clock, model: M) -> Self {
+        let dt = clock.step(1);
         let speed = case.speed();
         // A free run's frame stands still: the recoil's R_X is the whole streamwise motion,
         // from U0 (see `free_swimming`).
@@ -120,7 +122,7 @@ impl<M: FlowModel> Runner<M> {
         });
         Runner {
             body: Body::new(case),
-            dt,
+            clock,
             speed,
             recoil_start: case.recoil_start(),
             beam: case.beam.as_ref().map(|b| b.model),
@@ -150,7 +152,7 @@ impl<M: FlowModel> Runner<M> {
     }
 
     fn t(&self) -> f64 {
-        self.state.step as f64 * self.dt
+        self.clock.t(self.state.step)
     }
 
     /// The body in `frame`: the model's flow, the boundary layer's next level and friction
@@ -254,7 +256,8 @@ impl<M: FlowModel> Runner<M> {
         let inviscid = forces.force - forces.drag;
         let wake = self.state.model.wake(&trial.flow);
         let impulse = self.state.model.impulse(&trial.flow);
-        let rate = self.state.impulses.rate(&impulse_vector(&impulse), self.dt);
+        let dt = self.clock.step(step);
+        let rate = self.state.impulses.rate(&impulse_vector(&impulse), dt);
         let force_impulse = impulse.flux - Vec2::new(rate[0], rate[1]);
         let origin = trial.frame.origin(t);
         let moment_impulse =
@@ -439,7 +442,7 @@ impl<M: FlowModel> Stepper for Runner<M> {
         let ctx = self.state.model.prepare(&self.body, self.body.samples(t));
         let active = self
             .recoil_start
-            .is_some_and(|t_r| t >= t_r - 1e-9 * self.dt);
+            .is_some_and(|t_r| t >= t_r - 1e-9 * self.clock.dt);
         let Solved {
             trial,
             iterations,
@@ -458,12 +461,18 @@ impl<M: FlowModel> Stepper for Runner<M> {
         }
         let mut record = self.record(&trial, active, iterations, evaluations);
         record.swim = self.state.swim.as_mut().map(|log| log.observe(&record));
-        self.state.impulses.push(impulse_vector(&record.impulse));
+        self.state
+            .impulses
+            .push(impulse_vector(&record.impulse), self.clock.step(step));
         let flow = &trial.flow;
         self.state
             .viscous
             .advance(trial.layer.as_ref(), &flow.sc, &flow.layer_strips, t);
         self.state.model.commit(&ctx, flow).map_err(not_finite)?;
+        let next = self.clock.step(step + 1);
+        self.state.model.set_step(next);
+        self.state.recoil.set_step(next);
+        self.state.viscous.set_step(next);
         Ok(record)
     }
 
@@ -485,7 +494,7 @@ impl<M: FlowModel> Stepper for Runner<M> {
     }
 
     fn trial_loads(&self) -> Result<Loads, Divergence> {
-        let t = (self.state.step + 1) as f64 * self.dt;
+        let t = self.clock.t(self.state.step + 1);
         let ctx = self.state.model.prepare(&self.body, self.body.samples(t));
         let guess = StepGuess::default();
         let trial = self
@@ -498,7 +507,9 @@ impl<M: FlowModel> Stepper for Runner<M> {
 /// A simulation in progress: the case, its flow model and the run's state.
 pub struct Simulation {
     pub case: Case,
+    /// The run's time step (after the first stretch, if `clock` has one).
     pub dt: f64,
+    pub clock: Clock,
     pub steps: u64,
     pub schedule: Schedule,
     runner: Box<dyn Stepper + Send>,
@@ -519,16 +530,23 @@ impl Simulation {
     pub fn new(case: &Case) -> Result<Self, CaseError> {
         case.validate()?;
         let (dt, steps) = case.timing()?;
+        let clock = case.clock()?;
+        let first = clock.step(1);
         let runner: Box<dyn Stepper + Send> = match case.flow.model {
-            FlowKind::Panels => Box::new(Runner::new(case, dt, PanelModel::new(case, dt))),
+            FlowKind::Panels => Box::new(Runner::new(case, clock, PanelModel::new(case, first))),
             FlowKind::ElongatedBody => {
-                Box::new(Runner::new(case, dt, ElongatedBody::new(case, dt)?))
+                Box::new(Runner::new(case, clock, ElongatedBody::new(case, first)?))
             }
-            FlowKind::Lattice => Box::new(Runner::new(case, dt, LatticeModel::from_case(case, dt))),
+            FlowKind::Lattice => Box::new(Runner::new(
+                case,
+                clock,
+                LatticeModel::from_case(case, first),
+            )),
         };
         Ok(Simulation {
             case: case.clone(),
             dt,
+            clock,
             steps,
             schedule: case.output.schedule(),
             runner,

@@ -205,12 +205,33 @@ fn waving3d_ar02_thrust_falls_as_the_step_shrinks() {
     }
 }
 
-/// Criterion 13 (Table 4.2, Table 4.3 run B's panels, free wake, one dt = 0.025): the run
-/// completes with every force, ring strength and pressure jump finite, and the mean thrust
-/// of the last period within 1% of the one before.
+/// Criterion 13 (Table 4.2, Table 4.3 run B: 40 x 15, free wake, dt_0 = 0.1 until t_1 = 5T,
+/// then dt_1 = 0.025): the run completes through the switch with every force, ring strength
+/// and pressure jump finite, and the mean thrust of the last period within 1% of the one
+/// before.
 #[test]
 fn swimmer3d_large_completes_with_a_periodic_thrust() {
-    let (case, recs, secs) = run("swimmer3d-large", &[]);
+    completes_with_a_periodic_thrust("run B", &[]);
+}
+
+/// Criterion 13, Table 4.3 run A: 100 x 10 rings (1000 unknowns), dt_0 = 0.1 until t_1 = 10T,
+/// then dt_1 = 0.01 for three periods (320 steps, about 4200 wake rings at the end).
+#[test]
+fn swimmer3d_large_run_a_completes_with_a_periodic_thrust() {
+    completes_with_a_periodic_thrust(
+        "run A",
+        &[
+            "body.N=100",
+            "flow.n_span=10",
+            "time.steps_per_period=80",
+            "time.start_until=8",
+            "time.periods=13",
+        ],
+    );
+}
+
+fn completes_with_a_periodic_thrust(run_name: &str, overrides: &[&str]) {
+    let (case, recs, secs) = run("swimmer3d-large", overrides);
     let per = steps_per_period(&case);
     for r in &recs {
         let l = &r.loads;
@@ -237,8 +258,8 @@ fn swimmer3d_large_completes_with_a_periodic_thrust() {
         .fold(0.0, f64::max);
     let change = last / before - 1.0;
     println!(
-        "swimmer3d-large: {n} steps in {secs:.1} s; T / 2 l_Y last period {:.4e}, change on \
-         the one before {:+.3}%, largest step-by-step change {:.2}% of the peak",
+        "swimmer3d-large {run_name}: {n} steps in {secs:.1} s; T / 2 l_Y last period {:.4e}, \
+         change on the one before {:+.3}%, largest step-by-step change {:.2}% of the peak",
         last / span(&case),
         100.0 * change,
         100.0 * shift / peak
@@ -247,12 +268,14 @@ fn swimmer3d_large_completes_with_a_periodic_thrust() {
 }
 
 /// The recoil of Table 4.2's wave at AR 0.2: the body's mass 0.065 per unit span over the
-/// span 0.2 (Section 4.6.1's scaling), lateral recoil (R, Theta) from t = T, three periods.
-const RECOIL: [&str; 4] = [
+/// span 0.2 (Section 4.6.1's scaling), lateral recoil (R, Theta) from t = T, three periods,
+/// the step switching from 0.1 to 0.025 at 2T (the recoil on across it).
+const RECOIL: [&str; 5] = [
     "recoil.enabled=true",
     "recoil.t_r_over_T=1.0",
     "body.M_b=0.013",
     "time.periods=3",
+    "time.start_until=1.6",
 ];
 
 /// Half the peak-to-peak range of `f` over the last `per` records.
@@ -302,7 +325,9 @@ fn swimmer3d_large_recoil_balances_the_lattice() {
         100.0 * (r3 / re - 1.0),
         100.0 * (t3 / te - 1.0)
     );
-    assert!(active.len() >= 2 * per, "{}", active.len());
+    let period = case.midline().period().unwrap();
+    let span_t = active.last().unwrap().loads.t - active[0].loads.t;
+    assert!(span_t > 1.9 * period, "recoil on for {span_t}");
     assert!(lateral < 1e-9, "{lateral}");
     assert!(moment < 1e-9, "{moment}");
 }

@@ -58,6 +58,11 @@ impl ViscousCoupling {
         }
     }
 
+    /// Sets the length of the steps to come (the layer's time levels are two apart, so any).
+    pub fn set_step(&mut self, dt: f64) {
+        self.dt = dt;
+    }
+
     fn edge_at_stations(&self, sc: &[f64], side_velocity: &Sides<Vec<f64>>) -> Sides<Vec<f64>> {
         BodyLayer::edge_at_stations(&self.stations, self.length, self.speed, sc, side_velocity)
     }

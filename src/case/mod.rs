@@ -7,6 +7,7 @@ pub use builtin::{BUILTIN, builtin};
 
 use crate::beam::BeamModel;
 use crate::boundary_layer::body::BoundaryLayerSection;
+use crate::clock::Clock;
 use crate::flow::kernel::{CoreModel, Kernel};
 use crate::flow::lattice3d::{Span, SpanPanelling};
 use crate::flow::panel2d::Panelling;
@@ -423,6 +424,12 @@ pub struct TimeSection {
     pub periods: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub t_end: Option<f64>,
+    /// A coarser first stretch (Table 4.3's dt_0 until t_1): steps of `start_dt` until
+    /// `start_until`, then `dt`. The run's length counts both.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_dt: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_until: Option<f64>,
 }
 
 /// Shedding, roll-up and simplification of the wake (Sections 2.3.3, 2.7).
@@ -595,6 +602,8 @@ impl Case {
         case.time = TimeSection {
             dt: Some(dt),
             steps: Some(steps),
+            start_dt: self.time.start_dt,
+            start_until: self.time.start_until,
             ..TimeSection::default()
         };
         case.suction.a = Some(self.suction_fraction());
@@ -828,6 +837,15 @@ impl Case {
         let mut warn = Vec::new();
         self.inextensible()?;
         let (dt, steps) = self.timing()?;
+        // The run summary's means are over the last period of steps of dt.
+        if let (Some((_, n0)), Some(period)) = (self.start_steps(dt)?, self.midline().period())
+            && ((steps - n0) as f64) < period / dt - 0.5
+        {
+            warn.push(format!(
+                "time.start_until: less than a period of steps of dt = {dt} follows it, so the \
+                 summary's last-period means mix the two steps"
+            ));
+        }
         let (l, n, u) = (self.body.l, self.body.n as f64, self.speed());
         let panels = self.flow.model == FlowKind::Panels;
         // A plate at zero incidence in a surging stream sheds no vorticity: its wake and step
@@ -1141,7 +1159,27 @@ impl Case {
             // Eq 2.93: a panel length per step.
             (None, None) => self.body.l / (self.body.n as f64 * self.speed()),
         };
+        let start = self.start_steps(dt)?;
+        // The time the first stretch's steps cover, and their number.
+        let (t0, n0) = start.map_or((0.0, 0), |(dt0, n0)| (n0 as f64 * dt0, n0));
+        let steps_to = |t_end: f64| -> Result<u64, CaseError> {
+            if t_end <= t0 {
+                return Err(bad(
+                    "time.start_until",
+                    Num(t0),
+                    &format!("before the end of the run, t = {t_end}"),
+                ));
+            }
+            Ok(n0 + steps_for(self, t_end - t0, dt)?)
+        };
         let steps = match (t.steps, t.periods, t.t_end) {
+            (Some(n), None, None) if n <= n0 => {
+                return Err(bad(
+                    "time.start_until",
+                    Num(t0),
+                    &format!("before the end of the run, step {n}"),
+                ));
+            }
             (Some(n), None, None) => n,
             (None, Some(p), None) => {
                 let p = positive("time.periods", p)?;
@@ -1151,7 +1189,7 @@ impl Case {
                             .into(),
                     ));
                 };
-                steps_for(self, p * period, dt)?
+                steps_to(p * period)?
             }
             (None, None, Some(t_end)) => {
                 let t_end = positive("time.t_end", t_end)?;
@@ -1162,7 +1200,7 @@ impl Case {
                         &format!("at least one time step, dt = {dt}"),
                     ));
                 }
-                steps_for(self, t_end, dt)?
+                steps_to(t_end)?
             }
             (None, None, None) => {
                 return Err(CaseError(
@@ -1179,6 +1217,53 @@ impl Case {
             return Err(bad("time.steps", steps, "in [1, 50000000]"));
         }
         Ok((dt, steps))
+    }
+
+    /// The first stretch's step and number of steps (`time.start_dt` until
+    /// `time.start_until`), when the case has one; `dt` is the run's step after it.
+    fn start_steps(&self, dt: f64) -> Result<Option<(f64, u64)>, CaseError> {
+        let t = &self.time;
+        let (dt0, until) = match (t.start_dt, t.start_until) {
+            (None, None) => return Ok(None),
+            (Some(dt0), Some(until)) => (
+                positive("time.start_dt", dt0)?,
+                positive("time.start_until", until)?,
+            ),
+            _ => {
+                return Err(CaseError(
+                    "time: give start_dt and start_until together (a first stretch of steps \
+                     start_dt until t = start_until)"
+                        .into(),
+                ));
+            }
+        };
+        if self.free_start().is_some() {
+            return Err(CaseError(
+                "time.start_dt: a free run (motion.free) keeps one time step".into(),
+            ));
+        }
+        let n0 = (until / dt0).round();
+        if !(1.0..=5e7).contains(&n0) {
+            return Err(bad(
+                "time.start_until",
+                Num(until),
+                &format!("at least one step of start_dt = {dt0} and at most 5e7"),
+            ));
+        }
+        if dt0 == dt {
+            return Ok(None);
+        }
+        Ok(Some((dt0, n0 as u64)))
+    }
+
+    /// The run's time grid: steps of `time.dt` (or as [`Case::timing`] gives it), after the
+    /// first stretch of `time.start_dt` when there is one.
+    pub fn clock(&self) -> Result<Clock, CaseError> {
+        let (dt, _) = self.timing()?;
+        Ok(Clock {
+            dt,
+            start: self.start_steps(dt)?,
+        })
     }
 
     /// Swimming speed U.
@@ -1503,6 +1588,40 @@ mod tests {
         assert_eq!(case.timing().unwrap().0, 0.01);
         let case = Case::load("saithe-2d", &["time.t_end=1.6".into()]).unwrap();
         assert_eq!(case.timing().unwrap().1, 400);
+    }
+
+    /// Table 4.3's run B: 40 steps of 0.1 until 5T, then 0.025 to 8T; the run's length counts
+    /// both stretches, and a bad first stretch is refused naming its field.
+    #[test]
+    fn a_first_stretch_of_steps_counts_in_the_run() {
+        let case = Case::load("swimmer3d-large", &[]).unwrap();
+        let clock = case.clock().unwrap();
+        assert_eq!(clock.start, Some((0.1, 40)));
+        assert_eq!(case.timing().unwrap(), (0.025, 40 + 96));
+        let resolved = case.resolved().unwrap();
+        assert_eq!(resolved.clock().unwrap(), clock);
+        assert_eq!(resolved.timing().unwrap(), case.timing().unwrap());
+        for (set, field) in [
+            ("time.start_until=7", "time.start_until"),
+            ("time.start_dt=-0.1", "time.start_dt"),
+            ("time.start_until=0.01", "time.start_until"),
+        ] {
+            let err = Case::load("swimmer3d-large", &[set.into()])
+                .and_then(|c| c.validate())
+                .unwrap_err();
+            assert!(err.0.contains(field), "{set}: {err}");
+        }
+        let err = Case::load("wagner", &["time.start_dt=0.1".into()])
+            .and_then(|c| c.validate())
+            .unwrap_err();
+        assert!(err.0.contains("start_until"), "{err}");
+        let err = Case::load(
+            "eel-free",
+            &["time.start_dt=0.1".into(), "time.start_until=1".into()],
+        )
+        .and_then(|c| c.validate())
+        .unwrap_err();
+        assert!(err.0.contains("motion.free"), "{err}");
     }
 
     /// An error in a case file names the line of the file as written (it counted the lines of

@@ -189,8 +189,12 @@ impl FlowModel for ElongatedBody {
         (!finite).then_some("added-mass momentum")
     }
 
+    fn set_step(&mut self, dt: f64) {
+        self.dt = dt;
+    }
+
     fn commit(&mut self, _step: &EbtStep, trial: &Trial<EbtTrial>) -> Result<(), &'static str> {
-        self.history.push(trial.model.momentum.clone());
+        self.history.push(trial.model.momentum.clone(), self.dt);
         Ok(())
     }
 

@@ -172,6 +172,9 @@ pub trait FlowModel: Serialize + DeserializeOwned {
     /// The first non-finite quantity of a trial, by name, if any.
     fn not_finite(&self, trial: &Trial<Self::Extra>) -> Option<&'static str>;
 
+    /// Sets the length of the steps to come (a run's step can change once, Table 4.3).
+    fn set_step(&mut self, dt: f64);
+
     /// Accepts the step's trial: shed, roll up, amalgamate, truncate, keep histories; the
     /// name of a quantity that became non-finite, if one did.
     fn commit(&mut self, step: &Self::Step, trial: &Trial<Self::Extra>)
@@ -207,25 +210,35 @@ pub trait FlowModel: Serialize + DeserializeOwned {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RateHistory {
     previous: Vec<Vec<f64>>,
+    /// The step between the two previous values (absent: the step of the rate asked for).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    spacing: Option<f64>,
 }
 
 impl RateHistory {
-    /// d/dt of the running sums: from rest at the first step, first order at the second,
-    /// second-order backward differences after (as eq 3.17).
+    /// d/dt of the running sums `dt` after the last value: from rest at the first step, first
+    /// order at the second, second-order backward differences after (as eq 3.17), on steps
+    /// of any size ([`crate::clock::bdf2_rate`]).
     pub fn rate(&self, now: &[f64], dt: f64) -> Vec<f64> {
         let p = &self.previous;
+        let h1 = self.spacing.unwrap_or(dt);
         (0..now.len())
             .map(|j| match p.len() {
                 0 => now[j] / dt,
                 1 => (now[j] - p[0][j]) / dt,
-                _ => (3.0 * now[j] - 4.0 * p[1][j] + p[0][j]) / (2.0 * dt),
+                _ if h1 == dt => (3.0 * now[j] - 4.0 * p[1][j] + p[0][j]) / (2.0 * dt),
+                _ => crate::clock::bdf2_rate(now[j] - p[1][j], p[1][j] - p[0][j], dt, h1),
             })
             .collect()
     }
 
-    pub fn push(&mut self, now: Vec<f64>) {
+    /// Keeps `now`, `dt` after the last value.
+    pub fn push(&mut self, now: Vec<f64>, dt: f64) {
         if self.previous.len() == 2 {
             self.previous.remove(0);
+        }
+        if !self.previous.is_empty() {
+            self.spacing = Some(dt);
         }
         self.previous.push(now);
     }

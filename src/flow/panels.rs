@@ -240,11 +240,15 @@ impl FlowModel for PanelModel {
         (!all_finite(&trial.dp)).then_some("pressure jump")
     }
 
+    fn set_step(&mut self, dt: f64) {
+        self.dt = dt;
+    }
+
     fn commit(&mut self, _step: &PanelStep, trial: &Trial<PanelTrial>) -> Result<(), &'static str> {
         let p = &trial.model;
         if !self.steady {
             self.wake.shed(p.kept_at, p.strengths.shed);
-            self.history.push(p.potential_jump.clone());
+            self.history.push(p.potential_jump.clone(), self.dt);
         }
         let geom = &trial.geom;
         if self.wake_options.rollup {

@@ -205,7 +205,7 @@ impl LatticeModel {
         let o = &self.options;
         let lat = &trial.lattice;
         if !o.steady {
-            self.history.push(trial.ring_gamma.clone());
+            self.history.push(trial.ring_gamma.clone(), self.dt);
             self.wake
                 .shed(lat.te_nodes(), lat.te_gamma(&trial.ring_gamma));
             if o.rollup {
@@ -379,6 +379,10 @@ impl FlowModel for LatticeModel {
             return Some("ring circulation");
         }
         (!all_finite(&trial.model.ring_dp)).then_some("pressure jump")
+    }
+
+    fn set_step(&mut self, dt: f64) {
+        self.dt = dt;
     }
 
     fn commit(
