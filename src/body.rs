@@ -23,7 +23,7 @@ pub struct Body {
     /// Mass of each segment, m_b at its midpoint times its length.
     pub segment_mass: Vec<f64>,
     /// Depth l_Z = m_b of each segment's cross-section (eq 6.6), m_b per unit span (a 3D
-    /// body's mass per length over its span).
+    /// body's mass per length over its local span).
     pub depth: Vec<f64>,
     pub length: f64,
 }
@@ -42,7 +42,9 @@ impl Body {
         let segment_mass = (0..panels.n())
             .map(|j| per_length[j] * panels.ds(j))
             .collect();
-        let depth = per_length.iter().map(|m| m / case.span()).collect();
+        let depth = (0..panels.n())
+            .map(|j| per_length[j] / case.span_at(panels.s_at(j, 0.5)))
+            .collect();
         Body {
             midline: case.midline(),
             colloc_s: panels.s_colloc(),

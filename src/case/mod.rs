@@ -8,8 +8,9 @@ pub use builtin::{BUILTIN, builtin};
 use crate::beam::BeamModel;
 use crate::boundary_layer::body::BoundaryLayerSection;
 use crate::flow::kernel::{CoreModel, Kernel};
+use crate::flow::lattice3d::planform::{Outline, Taper};
 use crate::flow::lattice3d::{Span, SpanPanelling};
-use crate::flow::panel2d::Panelling;
+use crate::flow::panel2d::{Panelling, Panels};
 use crate::kinematics::{
     Chopra, Envelope, Midline, PitchHeave, Surge, Translation, TravellingWave,
 };
@@ -90,6 +91,11 @@ pub struct FlowSection {
     /// only).
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub aspect_ratio: Option<f64>,
+    /// A tapered planform instead of the rectangle: points [s, l_Y] of the half span along
+    /// the body, linear between them, covering 0 to body.l (`lattice` only, instead of
+    /// `aspect_ratio`). The strip edges are fixed fractions of the local half span.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub span_outline: Option<Vec<[f64; 2]>>,
     /// Spanwise panelling: `uniform` (default), `cosine` or `sine` (`lattice` only).
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub panelling_y: Option<SpanPanelling>,
@@ -118,19 +124,65 @@ impl FlowSection {
         Ok(t.d[k - 1] + f * (t.d[k] - t.d[k - 1]))
     }
 
-    /// The lattice's span: N_Y strips of the half span l_Y = AR l / 2.
-    pub fn span(&self, l: f64) -> Option<Span> {
-        let (n, ar) = (self.n_span?, self.aspect_ratio?);
+    /// The lattice's span on the body's `panels`: N_Y strips of the half span l_Y = AR l / 2,
+    /// or of the tabulated outline's local half span.
+    pub fn span(&self, panels: &Panels) -> Option<Span> {
+        let n = self.n_span?;
         let panelling = self.panelling_y.unwrap_or(SpanPanelling::Uniform);
-        Some(Span::half(n, panelling, 0.5 * ar * l))
+        if let Some(outline) = self.outline() {
+            return Some(Span::half(n, panelling, 1.0).with_taper(Taper::new(outline, panels)));
+        }
+        let l = panels.s[panels.n()];
+        Some(Span::half(n, panelling, 0.5 * self.aspect_ratio? * l))
+    }
+
+    /// The tabulated half span l_Y(s), if given.
+    pub fn outline(&self) -> Option<Outline> {
+        self.span_outline.as_ref().map(|points| Outline {
+            s: points.iter().map(|p| p[0]).collect(),
+            l_y: points.iter().map(|p| p[1]).collect(),
+        })
+    }
+
+    /// The outline's points: at least two, s strictly increasing and covering the body,
+    /// every half span in (0, 500 l] (a positive span everywhere, AR below 1000).
+    fn validate_outline(points: &[[f64; 2]], l: f64) -> Result<(), CaseError> {
+        let field = "flow.span_outline";
+        let shown = format!("{points:?}");
+        if points.len() < 2 || points.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(bad(field, shown, "at least two finite points [s, l_Y]"));
+        }
+        if !points.windows(2).all(|w| w[1][0] > w[0][0]) {
+            return Err(bad(field, shown, "points with strictly increasing s"));
+        }
+        if points[0][0] > 0.0 || points[points.len() - 1][0] < l {
+            return Err(bad(
+                field,
+                shown,
+                "points whose s cover the body, 0 to body.l",
+            ));
+        }
+        match points.iter().find(|p| !(p[1] > 0.0 && p[1] <= 500.0 * l)) {
+            Some(p) => Err(bad(
+                field,
+                shown,
+                &format!(
+                    "a half span l_Y in (0, 500 body.l] everywhere (it is {} at s = {}): \
+                     the strips are fractions of it",
+                    p[1], p[0]
+                ),
+            )),
+            None => Ok(()),
+        }
     }
 
     /// The lattice's keys: required with `lattice`, refused with the other models.
-    fn validate_span(&self) -> Result<(), CaseError> {
+    fn validate_span(&self, l: f64) -> Result<(), CaseError> {
         if self.model != FlowKind::Lattice {
             let given = [
                 ("flow.n_span", self.n_span.is_some()),
                 ("flow.aspect_ratio", self.aspect_ratio.is_some()),
+                ("flow.span_outline", self.span_outline.is_some()),
                 ("flow.panelling_y", self.panelling_y.is_some()),
             ];
             return match given.iter().find(|(_, g)| *g) {
@@ -151,19 +203,25 @@ impl FlowSection {
                 ));
             }
         }
-        match self.aspect_ratio {
-            Some(ar) if ar.is_finite() && (1e-3..=1e3).contains(&ar) => Ok(()),
-            Some(ar) => Err(bad("flow.aspect_ratio", Num(ar), "in [0.001, 1000]")),
-            None => Err(CaseError(
+        match (self.aspect_ratio, &self.span_outline) {
+            (Some(_), Some(_)) => Err(CaseError(
+                "flow.span_outline: give the rectangle's flow.aspect_ratio or the tapered \
+                 outline, not both"
+                    .into(),
+            )),
+            (None, Some(points)) => Self::validate_outline(points, l),
+            (Some(ar), None) if ar.is_finite() && (1e-3..=1e3).contains(&ar) => Ok(()),
+            (Some(ar), None) => Err(bad("flow.aspect_ratio", Num(ar), "in [0.001, 1000]")),
+            (None, None) => Err(CaseError(
                 "flow.aspect_ratio: the lattice needs the aspect ratio 2 l_Y / l, in \
-                 [0.001, 1000]"
+                 [0.001, 1000], or a tapered flow.span_outline"
                     .into(),
             )),
         }
     }
 
     fn validate(&self, l: f64) -> Result<(), CaseError> {
-        self.validate_span()?;
+        self.validate_span(l)?;
         let Some(t) = &self.depth else {
             return match self.model {
                 FlowKind::ElongatedBody => self.depth_at(0.0).map(|_| ()),
@@ -1295,12 +1353,23 @@ impl Case {
         }
     }
 
-    /// The span the body's loads and mass are over: the lattice's whole span 2 l_Y = AR l,
-    /// or 1 for a 2D model's loads per unit span.
+    /// The span the body's loads and mass are over: the lattice's whole span 2 l_Y = AR l
+    /// (a tapered planform's mean, its area over l), or 1 for a 2D model's loads per unit
+    /// span.
     pub fn span(&self) -> f64 {
-        match (self.flow.model, self.flow.aspect_ratio) {
-            (FlowKind::Lattice, Some(ar)) => ar * self.body.l,
+        let l = self.body.l;
+        match (self.flow.model, self.flow.aspect_ratio, self.flow.outline()) {
+            (FlowKind::Lattice, Some(ar), _) => ar * l,
+            (FlowKind::Lattice, None, Some(o)) => 2.0 * o.integral(0.0, l) / l,
             _ => 1.0,
+        }
+    }
+
+    /// The span at arc length s: a tapered lattice's local 2 l_Y(s), else [`Case::span`].
+    pub fn span_at(&self, s: f64) -> f64 {
+        match (self.flow.model, self.flow.outline()) {
+            (FlowKind::Lattice, Some(o)) => 2.0 * o.at(s),
+            _ => self.span(),
         }
     }
 
@@ -1310,10 +1379,15 @@ impl Case {
         self.body_mass() / self.span()
     }
 
-    /// Mass per unit length m_b(s) (eq 3.1): the table's, or uniform M_b / l.
+    /// Mass per unit length m_b(s) (eq 3.1): the table's, or uniform M_b / l; on a tapered
+    /// lattice without a table M_b spread evenly over the planform's area (a plate of
+    /// constant thickness), m_b = M_b 2 l_Y(s) / area.
     pub fn mass_per_length(&self, s: f64) -> f64 {
         match &self.body.mass_table {
             Some(t) => Spline::new(&t.s, &t.m_b).expect("validated").eval(s).0,
+            None if self.flow.model == FlowKind::Lattice && self.flow.outline().is_some() => {
+                self.body.mass * self.span_at(s) / (self.span() * self.body.l)
+            }
             None => self.body.mass / self.body.l,
         }
     }

@@ -5,10 +5,12 @@
 //!
 //! [`loads`] holds the pressure jump, strip loads and suction (4.26-4.43); [`wake`] the
 //! trailing-edge shedding and the free or frozen wake (4.25); [`model`] the lattice behind
-//! the [`super::FlowModel`] interface.
+//! the [`super::FlowModel`] interface; [`planform`] the tabulated half span l_Y(s_X) of a
+//! tapered body, which scales every strip edge s_Y = eta l_Y(s_X) (spec section 1).
 
 pub mod loads;
 pub mod model;
+pub mod planform;
 pub mod wake;
 
 use super::kernel::Kernel;
@@ -17,6 +19,7 @@ use super::panel2d::DenseLu;
 use crate::body::BodyGeometry;
 use crate::{Vec2, Vec3};
 use faer::Mat;
+use planform::Taper;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -35,12 +38,17 @@ pub enum SpanPanelling {
 }
 
 /// The strip edges s_Y of the lattice: the half span from the centre plane (images in Y = 0),
-/// or the full span tip to tip (no images).
+/// or the full span tip to tip (no images). A tapered planform's edges are fractions eta of
+/// the local half span l_Y(s_X), s_Y = eta l_Y(s_X); a rectangular one's are s_Y themselves
+/// (the local factor is 1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Span {
     pub y: Vec<f64>,
     /// The half body Y >= 0 with its mirror image.
     pub mirrored: bool,
+    /// The tabulated half span that scales `y` along the body; none for a rectangle.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub taper: Option<Taper>,
 }
 
 impl Span {
@@ -56,7 +64,11 @@ impl Span {
                 }
             })
             .collect();
-        Span { y, mirrored: true }
+        Span {
+            y,
+            mirrored: true,
+            taper: None,
+        }
     }
 
     /// Both halves of [`Span::half`] without images, tip to tip.
@@ -64,7 +76,50 @@ impl Span {
         let half = Self::half(n_half, panelling, l_y).y;
         let mut y: Vec<f64> = half.iter().rev().map(|v| -v).collect();
         y.extend_from_slice(&half[1..]);
-        Span { y, mirrored: false }
+        Span {
+            y,
+            mirrored: false,
+            taper: None,
+        }
+    }
+
+    /// This span's edges as fractions eta of the local half span `taper` (build it with
+    /// l_y = 1).
+    pub fn with_taper(self, taper: Taper) -> Self {
+        Span {
+            taper: Some(taper),
+            ..self
+        }
+    }
+
+    /// The factor on `y` at node row i of the rings (1 for a rectangle).
+    pub fn row_scale(&self, i: usize) -> f64 {
+        self.taper.as_ref().map_or(1.0, |t| t.row(i))
+    }
+
+    /// The factor on `y` and its rate along s_X at chordwise station i's collocation point.
+    pub fn colloc_scale(&self, i: usize) -> (f64, f64) {
+        self.taper.as_ref().map_or((1.0, 0.0), |t| t.colloc(i))
+    }
+
+    /// The factor on `y` averaged over chordwise station i (its strips' area per width).
+    pub fn panel_scale(&self, i: usize) -> f64 {
+        self.taper.as_ref().map_or(1.0, |t| t.panel(i))
+    }
+
+    /// The factor on `y` at the body's node i.
+    pub fn node_scale(&self, i: usize) -> f64 {
+        self.taper.as_ref().map_or(1.0, |t| t.node(i))
+    }
+
+    /// The factor on `y` a fraction `f` of the first panel behind the leading edge.
+    pub fn nose_scale(&self, f: f64) -> f64 {
+        self.taper.as_ref().map_or(1.0, |t| t.nose(f))
+    }
+
+    /// The factor on `y` averaged over the body (planform area over l times the width).
+    pub fn mean_scale(&self) -> f64 {
+        self.taper.as_ref().map_or(1.0, Taper::mean)
     }
 
     pub fn n(&self) -> usize {
@@ -86,9 +141,10 @@ impl Span {
         if self.mirrored { 2.0 } else { 1.0 }
     }
 
-    /// The lattice's whole span (2 l_Y).
+    /// The lattice's whole span (2 l_Y), averaged along the body if tapered (its area over
+    /// the body length).
     pub fn width(&self) -> f64 {
-        self.halves() * (self.y[self.n()] - self.y[0])
+        self.halves() * (self.y[self.n()] - self.y[0]) * self.mean_scale()
     }
 }
 
@@ -99,6 +155,8 @@ pub fn at_span(p: Vec2, y: f64) -> Vec3 {
 
 /// The lattice at one instant: ring nodes, collocation points and normals of the N_X x N_Y
 /// rings (ring (i, j) is number i N_Y + j, eq 4.11), from the chordwise stations of the body.
+/// On a tapered planform each node row and collocation point takes the strips' edges scaled
+/// by the half span at its own s_X: the rings are trapezoids.
 #[derive(Clone, Debug)]
 pub struct Lattice {
     pub n_x: usize,
@@ -125,13 +183,17 @@ impl Lattice {
         let te_leg = geom.trailing_edge() + 0.25 * geom.dl[n_x - 1] * geom.tangent[n_x - 1];
         let row = |i: usize| if i < n_x { geom.vortices[i] } else { te_leg };
         let nodes = (0..=n_x)
-            .flat_map(|i| span.y.iter().map(move |&y| at_span(row(i), y)))
+            .flat_map(|i| {
+                let h = span.row_scale(i);
+                span.y.iter().map(move |&y| at_span(row(i), y * h))
+            })
             .collect();
         let mut colloc = Vec::with_capacity(n_x * n_y);
         let mut normal = Vec::with_capacity(n_x * n_y);
         for i in 0..n_x {
+            let h = span.colloc_scale(i).0;
             for j in 0..n_y {
-                colloc.push(at_span(geom.colloc[i], span.centre(j)));
+                colloc.push(at_span(geom.colloc[i], span.centre(j) * h));
                 normal.push(at_span(geom.colloc_normal[i], 0.0));
             }
         }

@@ -14,6 +14,7 @@ use crate::case::Case;
 use crate::flow::kernel::Kernel;
 use crate::flow::kernel3d::{RingLattice, Segments};
 use crate::flow::loads::side_velocities;
+use crate::flow::panel2d::Panels;
 use crate::flow::{
     FlowModel, Impulse, LayerStrip, RateHistory, Surface, Trial, WakeState, all_finite,
 };
@@ -116,10 +117,11 @@ impl LatticeModel {
 
     /// The lattice of a validated `flow.model = "lattice"` case.
     pub fn from_case(case: &Case, dt: f64) -> Self {
+        let panels = Panels::new(case.body.n, case.body.panelling, case.body.l);
         let span = case
             .flow
-            .span(case.body.l)
-            .expect("a validated lattice case has flow.n_span and flow.aspect_ratio");
+            .span(&panels)
+            .expect("a validated lattice case has flow.n_span and a half span");
         Self::new(
             LatticeOptions {
                 kernel: case.kernel(),
@@ -348,9 +350,10 @@ impl FlowModel for LatticeModel {
                 }]
             })
             .collect();
+        // A tapered strip's layer is as wide as the strip's mean over the body.
         let layer_strips = (0..n_y)
             .map(|j| LayerStrip {
-                width: lat.span.halves() * lat.span.dl(j),
+                width: lat.span.halves() * lat.span.dl(j) * lat.span.mean_scale(),
                 side_velocity: solved.strip_side_velocities(&geom, j),
             })
             .collect();
@@ -409,8 +412,11 @@ impl FlowModel for LatticeModel {
         let span = &self.options.span;
         Some(Surface {
             n_span: span.n(),
-            nodes: (trial.geom.nodes.iter())
-                .flat_map(|&p| span.y.iter().map(move |&y| at_span(p, y)))
+            nodes: (trial.geom.nodes.iter().enumerate())
+                .flat_map(|(i, &p)| {
+                    let h = span.node_scale(i);
+                    span.y.iter().map(move |&y| at_span(p, y * h))
+                })
                 .collect(),
             colloc: m.lattice.colloc.clone(),
             gamma: m.ring_gamma.clone(),

@@ -254,3 +254,5 @@ fn impulsive_start_approaches_the_steady_lift() {
     let err = (at(40.0) / cl_steady - 1.0).abs();
     assert!(err < 0.01, "{err}");
 }
+
+mod tapered;

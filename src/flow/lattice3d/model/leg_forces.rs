@@ -6,7 +6,6 @@
 
 use super::*;
 use crate::case::Case;
-use crate::flow::panel2d::Panels;
 
 /// Each ring's vector area, (1/2) of its diagonals' cross product.
 fn ring_area(rings: &RingLattice, r: usize, c: usize) -> Vec3 {
