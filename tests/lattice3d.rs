@@ -4,6 +4,7 @@
 mod common;
 
 use undulate::case::Case;
+use undulate::flow::panel2d::Panels;
 use undulate::record::reader::Recording;
 use undulate::record::{Body, Loads, Wake};
 use undulate::sim::Simulation;
@@ -273,7 +274,8 @@ fn heave_ar8_recording_holds_the_lattice_its_wake_and_strip_loads() {
     let json = messages(&file("json"));
     assert_eq!(json, messages(&file("protobuf")));
     let case = Case::load("heave-ar8", &["time.periods=1".to_string()]).unwrap();
-    let span = case.flow.span(case.body.l).unwrap().y;
+    let panels = Panels::new(case.body.n, case.body.panelling, case.body.l);
+    let span = case.flow.span(&panels).unwrap().y;
     let (nc, ns) = (case.body.n, span.len() - 1);
     let (nodes, rings) = ((nc + 1) * (ns + 1), nc * ns);
     let (mut wake_steps, mut wake_nodes) = (Vec::new(), 0);
@@ -374,4 +376,54 @@ fn heave_ar8_recording_holds_the_lattice_its_wake_and_strip_loads() {
     ]);
     let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
     assert_eq!(rows, wake_nodes);
+}
+
+/// `swimmer3d-tapered` (a fish-like tabulated outline, Table 4.2's large-amplitude wave, free
+/// wake, recoil from t = T) for two periods: every recorded number is finite, and after t_r
+/// the lateral-force and moment residuals are below 1e-9 of the peak force every step, as
+/// on the rectangle (criterion 14).
+#[test]
+fn tapered_swimmer_runs_with_free_wake_and_recoil() {
+    let case = Case::load("swimmer3d-tapered", &["time.periods=2".to_string()]).unwrap();
+    let start = std::time::Instant::now();
+    let mut sim = Simulation::new(&case).unwrap();
+    let mut recs = Vec::new();
+    for _ in 0..sim.steps {
+        recs.push(sim.advance().unwrap());
+    }
+    let finite = recs.iter().all(|r| {
+        let l = &r.loads;
+        [l.lift, l.thrust, l.moment, r.recoil.r_z, r.recoil.theta]
+            .iter()
+            .chain(&l.ring_dp)
+            .chain(&l.ring_gamma)
+            .all(|v| v.is_finite())
+    });
+    let peak = recs
+        .iter()
+        .map(|r| r.loads.lift.abs().max(r.loads.thrust.abs()))
+        .fold(0.0, f64::max);
+    let active = recs.iter().filter(|r| r.recoil.active).count();
+    let worst = (recs.iter().filter(|r| r.recoil.active))
+        .map(|r| {
+            r.recoil
+                .residual_z
+                .abs()
+                .max(r.recoil.residual_moment.abs())
+        })
+        .fold(0.0, f64::max);
+    let theta = recs
+        .iter()
+        .map(|r| r.recoil.theta.abs())
+        .fold(0.0, f64::max);
+    println!(
+        "swimmer3d-tapered: {} steps in {:.1} s, {active} with recoil, largest residual {:.1e} of \
+         the peak force {peak:.3e}, |Theta| up to {theta:.2e}",
+        recs.len(),
+        start.elapsed().as_secs_f64(),
+        worst / peak
+    );
+    assert!(finite, "a non-finite load or recoil");
+    assert!(active >= 30 && theta > 0.0);
+    assert!(worst < 1e-9 * peak, "{worst} vs peak {peak}");
 }

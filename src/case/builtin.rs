@@ -37,6 +37,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("builtin/swimmer3d-large.toml"),
     ),
     ("waving3d-ar20", include_str!("builtin/waving3d-ar20.toml")),
+    (
+        "swimmer3d-tapered",
+        include_str!("builtin/swimmer3d-tapered.toml"),
+    ),
 ];
 
 /// The TOML text of the built-in case `name`.

@@ -6,6 +6,7 @@
 
 use super::*;
 use crate::case::Case;
+use crate::flow::panel2d::Panels;
 
 /// Each ring's vector area, (1/2) of its diagonals' cross product.
 fn ring_area(rings: &RingLattice, r: usize, c: usize) -> Vec3 {
@@ -68,19 +69,15 @@ fn kutta_joukowski(model: &LatticeModel, trial: &LatticeTrial, row_vel: &[Vec3])
     o.span.halves() * Vec2::new(f.x, f.z)
 }
 
-/// `waving3d-ar02` (60 x 10, U dt = l_X / N_X, frozen wake) through two periods: at every
-/// step of the second the lateral force from the pressure jump (4.38-4.39) matches the
-/// Kutta-Joukowski leg sum within 1% of its peak, and the thrust of the pressure jump with
-/// the suction (4.42) the Kutta-Joukowski thrust (whose leading legs carry the suction)
-/// within 1% of the peak lateral force.
-#[test]
-fn pressure_force_matches_the_kutta_joukowski_leg_sum() {
-    let case = Case::load("waving3d-ar02", &[]).unwrap();
+/// The worst differences over the second period of `case` (its lattice, no recoil) between
+/// the pressure-integrated lateral force and the Kutta-Joukowski leg sum's, and between the
+/// pressure-and-suction thrust and the leg sum's, and the peak lateral force.
+fn leg_force_differences(case: &Case) -> (f64, f64, f64) {
     let (dt, _) = case.timing().unwrap();
-    let mut model = LatticeModel::from_case(&case, dt);
+    let mut model = LatticeModel::from_case(case, dt);
     let midline = case.midline();
     let panels = Panels::new(case.body.n, case.body.panelling, case.body.l);
-    let per = 48;
+    let per = (case.midline().period().unwrap() / dt).round() as usize;
     let (mut worst_z, mut worst_x, mut peak) = (0.0f64, 0.0f64, 0.0f64);
     for step in 1..=2 * per {
         let samples = BodySamples::new(midline.as_ref(), panels.sample_points(), step as f64 * dt);
@@ -109,6 +106,24 @@ fn pressure_force_matches_the_kutta_joukowski_leg_sum() {
         }
         model.accept(&trial).unwrap();
     }
+    (worst_z, worst_x, peak)
+}
+
+/// `waving3d-ar02` (60 x 10, U dt = l_X / N_X, frozen wake) through two periods: at every
+/// step of the second the lateral force from the pressure jump (4.38-4.39) matches the
+/// Kutta-Joukowski leg sum within 1% of its peak, and the thrust of the pressure jump with
+/// the suction (4.42) the Kutta-Joukowski thrust (whose leading legs carry the suction)
+/// within 1% of the peak lateral force.
+///
+/// On `swimmer3d-tapered`'s fish-like outline instead (trapezoidal rings, the covariant
+/// pressure jump; l_Y' / l_Y reaches 13 at the nose and 10 at the caudal fin) the thrust
+/// keeps the 1%, but the lateral force does not: its difference is 4.8% of the peak at
+/// N_X = 60 (asserted below 6%), 5.0% at 30 and 2.4% at 120 (U dt = l_X / N_X each). It falls
+/// only once the trapezoids' shear N_Y l_Y' / (N_X l_Y) drops below about 1.
+#[test]
+fn pressure_force_matches_the_kutta_joukowski_leg_sum() {
+    let rectangle = Case::load("waving3d-ar02", &[]).unwrap();
+    let (worst_z, worst_x, peak) = leg_force_differences(&rectangle);
     println!(
         "waving3d-ar02: pressure against Kutta-Joukowski, lateral force {:.2e}, thrust {:.2e} \
          of the peak lateral force {peak:.3e}",
@@ -117,4 +132,19 @@ fn pressure_force_matches_the_kutta_joukowski_leg_sum() {
     );
     assert!(worst_z < 0.01 * peak, "{worst_z} vs {peak}");
     assert!(worst_x < 0.01 * peak, "{worst_x} vs {peak}");
+    let mut tapered = rectangle;
+    tapered.flow.aspect_ratio = None;
+    tapered.flow.span_outline = Case::load("swimmer3d-tapered", &[])
+        .unwrap()
+        .flow
+        .span_outline;
+    let (worst_z, worst_x, peak) = leg_force_differences(&tapered);
+    println!(
+        "waving3d-ar02 on the tapered outline: lateral force {:.2e}, thrust {:.2e} of the \
+         peak lateral force {peak:.3e}",
+        worst_z / peak,
+        worst_x / peak
+    );
+    assert!(worst_x < 0.01 * peak, "{worst_x} vs {peak}");
+    assert!(worst_z < 0.06 * peak, "{worst_z} vs {peak}");
 }
