@@ -243,7 +243,7 @@ fn bad_input_is_one_line_exit_2_and_no_recording() {
             .replace("N = 50", "N = 50\nfins = 3"),
     )
     .unwrap();
-    let cases: [(&[&str], &str); 10] = [
+    let cases: [(&[&str], &str); 13] = [
         (
             &["eel", "--set", "recoil.streamwise=true"],
             "the full recoil needs recoil.enabled = true",
@@ -266,6 +266,26 @@ fn bad_input_is_one_line_exit_2_and_no_recording() {
         (
             &["wagner", "--set", "motion.alpha=nan"],
             "motion.alpha = NaN",
+        ),
+        (
+            &[
+                "swimmer3d-tapered",
+                "--set",
+                "flow.span_outline=[[0.0, 0.1], [0.5, -0.02], [1.0, 0.1]]",
+            ],
+            "a half span l_Y in (0, 500 body.l] everywhere (it is -0.02 at s = 0.5)",
+        ),
+        (
+            &[
+                "swimmer3d-tapered",
+                "--set",
+                "flow.span_outline=[[0.0, 0.1], [0.8, 0.1]]",
+            ],
+            "points whose s cover the body, 0 to body.l",
+        ),
+        (
+            &["swimmer3d-tapered", "--set", "flow.aspect_ratio=0.2"],
+            "flow.span_outline: give the rectangle's flow.aspect_ratio or the tapered outline",
         ),
         (&[bad_file.to_str().unwrap()], "unknown field `fins`"),
         (
