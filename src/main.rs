@@ -1248,6 +1248,78 @@ fn bench_wake_cost3d(run: &[StepTiming]) {
     );
 }
 
+/// The roll-up's wake-on-wake velocities of a 3D ring wake (images on), direct sum against
+/// the treecode at its default opening angle, on rolled-up-like wakes of `cols` rings a row
+/// from about 1e3 to 1e5 segments: the time of each (the direct sum measured at every size,
+/// once at the largest), the largest difference, where the tree takes over, and the tree's
+/// growth exponent between sizes (1 for linear, about 1.1 for S log S).
+fn bench_wake_tree3d(cols: usize) {
+    use undulate::flow::kernel::{CoreModel, Kernel};
+    use undulate::flow::treecode3d;
+    let kernel = Kernel {
+        model: CoreModel::Rankine,
+        radius: 1e-6,
+    };
+    let timed = |repeats: usize, f: &dyn Fn() -> Vec<undulate::Vec3>| {
+        let mut best = f64::INFINITY;
+        let mut out = Vec::new();
+        for _ in 0..repeats {
+            let start = Instant::now();
+            out = f();
+            best = best.min(start.elapsed().as_secs_f64());
+        }
+        (best, out)
+    };
+    let mut rows_done: Vec<(usize, f64, f64)> = Vec::new();
+    let mut cells = Vec::new();
+    for target in [
+        250, 500, 1_000, 2_000, 4_000, 8_000, 16_000, 32_000, 100_000,
+    ] {
+        let rows = (target - cols) / (2 * cols + 1);
+        let (lattice, gamma) = treecode3d::rolled_up_wake(rows, cols);
+        let segs = lattice.segments(&gamma);
+        let nodes = &lattice.nodes;
+        let repeats = if segs.len() < 20_000 { 3 } else { 1 };
+        let (direct_s, direct) = timed(repeats, &|| segs.velocities(&kernel, nodes, true));
+        let (tree_s, tree) = timed(repeats, &|| {
+            treecode3d::tree_velocities(&kernel, &segs, nodes, true, treecode3d::THETA)
+        });
+        let largest = direct.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+        let error = direct
+            .iter()
+            .zip(&tree)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).norm()))
+            / largest;
+        let growth = rows_done.last().map_or(String::new(), |&(s0, _, t0)| {
+            format!(
+                ", tree growth S^{:.2}",
+                (tree_s / t0).ln() / (segs.len() as f64 / s0 as f64).ln()
+            )
+        });
+        cells.push(format!(
+            "{} segments, {} nodes: direct {:.1} ms, tree {:.1} ms ({:.1}x), error {error:.1e}{growth}",
+            segs.len(),
+            nodes.len(),
+            1e3 * direct_s,
+            1e3 * tree_s,
+            direct_s / tree_s
+        ));
+        rows_done.push((segs.len(), direct_s, tree_s));
+    }
+    let takes_over = rows_done
+        .iter()
+        .find(|(_, d, t)| t < d)
+        .map_or("never".to_string(), |(s, _, _)| {
+            format!("from {s} segments")
+        });
+    say!(
+        "3D wake roll-up velocities, direct sum against the treecode (theta {}, {cols} rings a row, images; the direct sum used below {} segments):\n  {}\n  the tree is faster {takes_over}",
+        treecode3d::THETA,
+        treecode3d::TREE_SEGMENTS,
+        cells.join("\n  ")
+    );
+}
+
 /// Floating-point operations of one target-segment pair in the 3D kernel's velocity sum
 /// with images, counted from `Segments::sum_with` (Rankine core): at P, r1, r2, r0 9, r1 x r2
 /// 9, |r1 x r2|^2, |r0|^2, |r1|^2, |r2|^2, r0.r1, r0.r2 30, the along-segment factor 5 (2
@@ -1467,6 +1539,7 @@ fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
         bench_wake_summation();
     } else if case.flow.model == undulate::case::FlowKind::Lattice {
         bench_wake_cost3d(&bare);
+        bench_wake_tree3d(case.flow.n_span.unwrap_or(16));
         bench_kernel3d()?;
     }
     #[cfg(feature = "rerun")]

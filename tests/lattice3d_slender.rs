@@ -246,6 +246,32 @@ fn swimmer3d_large_completes_with_a_periodic_thrust() {
     assert!(change.abs() < 0.01, "{last} vs {before}");
 }
 
+/// The 3D treecode in a whole run: `swimmer3d-large` (free wake, 4,975 wake segments at the
+/// end, past the tree's threshold from about step 32) with the tree gives the last period's mean
+/// thrust of the direct sum throughout within 0.1%.
+#[test]
+fn swimmer3d_large_thrust_with_the_tree_matches_the_direct_sum() {
+    let (case, tree, tree_secs) = run("swimmer3d-large", &[]);
+    let (_, direct, direct_secs) = run("swimmer3d-large", &["wake.tree_segments=1000000000"]);
+    let per = steps_per_period(&case);
+    let last = tree.last().unwrap();
+    let (rows, cols) = (last.wake.n_rows as usize, last.wake.n_span as usize);
+    let segments = (rows + 1) * cols + rows * (cols + 1);
+    assert!(
+        segments > undulate::flow::treecode3d::TREE_SEGMENTS,
+        "{segments}"
+    );
+    let mean = |recs: &[StepRecord]| period_mean(recs, per, 1, |r| r.loads.thrust);
+    let (with, without) = (mean(&tree), mean(&direct));
+    let difference = with / without - 1.0;
+    println!(
+        "swimmer3d-large, {segments} wake segments at the end: mean thrust {with:.8e} with the \
+         tree ({tree_secs:.1} s), {without:.8e} by the direct sum ({direct_secs:.1} s): {:+.2e}",
+        difference
+    );
+    assert!(difference.abs() < 1e-3, "{with} vs {without}");
+}
+
 /// The recoil of Table 4.2's wave at AR 0.2: the body's mass 0.065 per unit span over the
 /// span 0.2 (Section 4.6.1's scaling), lateral recoil (R, Theta) from t = T, three periods.
 const RECOIL: [&str; 4] = [

@@ -445,6 +445,10 @@ pub struct WakeSection {
     /// Truncation distance D_T behind the trailing edge; absent: never.
     #[serde(rename = "D_T", skip_serializing_if = "Option::is_none", default)]
     pub d_t: Option<f64>,
+    /// Lattice: wake size in segments from which its velocities are summed by the 3D
+    /// treecode; absent: `treecode3d::TREE_SEGMENTS`, where the measured cost crosses over.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub tree_segments: Option<usize>,
 }
 
 impl Default for WakeSection {
@@ -456,6 +460,7 @@ impl Default for WakeSection {
             core_radius: default_core_radius(),
             d_a: None,
             d_t: None,
+            tree_segments: None,
         }
     }
 }

@@ -10,6 +10,7 @@ use super::kernel::{CoreModel, Kernel};
 use crate::Vec3;
 use rayon::prelude::*;
 use std::f64::consts::PI;
+use std::ops::Range;
 
 /// End points closer than this fraction of the segment's length induce nothing (a lattice
 /// node always sits on its own segments).
@@ -79,8 +80,13 @@ impl Segments {
     /// Velocity induced at `p` by every segment (eq 4.16 with the core law on d, 4.17), and
     /// with `images` by their mirror images in Y = 0 as well (4.18-4.22).
     pub fn velocity(&self, kernel: &Kernel, p: Vec3, images: bool) -> Vec3 {
+        self.velocity_of(kernel, p, images, 0..self.len())
+    }
+
+    /// [`Self::velocity`] induced by the segments `range` only.
+    pub fn velocity_of(&self, kernel: &Kernel, p: Vec3, images: bool, range: Range<usize>) -> Vec3 {
         let mut out = [0.0; 3];
-        self.sum(kernel, p, images, None, &mut out);
+        self.sum(kernel, p, images, None, range, &mut out);
         Vec3::new(out[0], out[1], out[2])
     }
 
@@ -110,11 +116,19 @@ impl Segments {
         images: bool,
         out: &mut [f64],
     ) {
-        self.sum(kernel, p, images, Some(n), out);
+        self.sum(kernel, p, images, Some(n), 0..self.len(), out);
     }
 
     /// The sum of [`Self::sum_with`] with the kernel's core law chosen outside the loop.
-    fn sum(&self, kernel: &Kernel, p: Vec3, images: bool, normal: Option<Vec3>, out: &mut [f64]) {
+    fn sum(
+        &self,
+        kernel: &Kernel,
+        p: Vec3,
+        images: bool,
+        normal: Option<Vec3>,
+        range: Range<usize>,
+        out: &mut [f64],
+    ) {
         let (rc, rc2) = (kernel.radius, kernel.radius * kernel.radius);
         // The core law as the inverse of the regularised denominator, from c2 = |r1 x r2|^2
         // and r02 = |r0|^2 (d^2 = c2 / r02): Rankine |r0|^2 max(d^2, r_c^2), Scully
@@ -122,25 +136,25 @@ impl Segments {
         let inv = |den: f64| if den > 0.0 { 1.0 / den } else { 0.0 };
         match (kernel.model, images) {
             (CoreModel::Rankine, false) => {
-                self.sum_fastest::<false>(p, normal, out, |c2, r02| inv(c2.max(rc2 * r02)))
+                self.sum_fastest::<false>(p, normal, range, out, |c2, r02| inv(c2.max(rc2 * r02)))
             }
             (CoreModel::Rankine, true) => {
-                self.sum_fastest::<true>(p, normal, out, |c2, r02| inv(c2.max(rc2 * r02)))
+                self.sum_fastest::<true>(p, normal, range, out, |c2, r02| inv(c2.max(rc2 * r02)))
             }
             (CoreModel::Scully, false) => {
-                self.sum_fastest::<false>(p, normal, out, |c2, r02| inv(c2 + rc2 * r02))
+                self.sum_fastest::<false>(p, normal, range, out, |c2, r02| inv(c2 + rc2 * r02))
             }
             (CoreModel::Scully, true) => {
-                self.sum_fastest::<true>(p, normal, out, |c2, r02| inv(c2 + rc2 * r02))
+                self.sum_fastest::<true>(p, normal, range, out, |c2, r02| inv(c2 + rc2 * r02))
             }
             (CoreModel::ChorinBernard, false) => {
-                self.sum_fastest::<false>(p, normal, out, |c2, r02| {
+                self.sum_fastest::<false>(p, normal, range, out, |c2, r02| {
                     let c = c2.sqrt();
                     inv(c * c.max(rc * r02.sqrt()))
                 })
             }
             (CoreModel::ChorinBernard, true) => {
-                self.sum_fastest::<true>(p, normal, out, |c2, r02| {
+                self.sum_fastest::<true>(p, normal, range, out, |c2, r02| {
                     let c = c2.sqrt();
                     inv(c * c.max(rc * r02.sqrt()))
                 })
@@ -156,15 +170,16 @@ impl Segments {
         &self,
         p: Vec3,
         normal: Option<Vec3>,
+        range: Range<usize>,
         out: &mut [f64],
         law: impl Fn(f64, f64) -> f64,
     ) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { self.sum_avx2::<IMAGES>(p, normal, out, law) };
+            return unsafe { self.sum_avx2::<IMAGES>(p, normal, range, out, law) };
         }
-        self.sum_with::<IMAGES>(p, normal, out, law)
+        self.sum_with::<IMAGES>(p, normal, range, out, law)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -173,10 +188,11 @@ impl Segments {
         &self,
         p: Vec3,
         normal: Option<Vec3>,
+        range: Range<usize>,
         out: &mut [f64],
         law: impl Fn(f64, f64) -> f64,
     ) {
-        self.sum_with::<IMAGES>(p, normal, out, law)
+        self.sum_with::<IMAGES>(p, normal, range, out, law)
     }
 
     /// The loop over segments: q = (Gamma / 4 pi) (r1 x r2) r0 . (r1/|r1| - r2/|r2|) f, with
@@ -189,19 +205,20 @@ impl Segments {
         &self,
         p: Vec3,
         normal: Option<Vec3>,
+        range: Range<usize>,
         out: &mut [f64],
         law: impl Fn(f64, f64) -> f64,
     ) {
-        let n = self.len();
+        let n = range.len();
         let columns = [
-            &self.ax[..n],
-            &self.ay[..n],
-            &self.az[..n],
-            &self.bx[..n],
-            &self.by[..n],
-            &self.bz[..n],
+            &self.ax[range.clone()],
+            &self.ay[range.clone()],
+            &self.az[range.clone()],
+            &self.bx[range.clone()],
+            &self.by[range.clone()],
+            &self.bz[range.clone()],
         ];
-        let g = &self.gamma[..n];
+        let g = &self.gamma[range];
         let eps2 = END_POINT * END_POINT;
         let scale = 1.0 / (4.0 * PI);
         let p = [p.x, p.y, p.z];
@@ -694,15 +711,15 @@ mod tests {
             l.node(1, 2),
         ] {
             let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
-            segs.sum_with::<true>(p, None, &mut a, law);
+            segs.sum_with::<true>(p, None, 0..segs.len(), &mut a, law);
             // SAFETY: AVX2 checked above.
-            unsafe { segs.sum_avx2::<true>(p, None, &mut b, law) };
+            unsafe { segs.sum_avx2::<true>(p, None, 0..segs.len(), &mut b, law) };
             assert_eq!(a, b);
             assert!(a.iter().any(|v| v.abs() > 1e-3), "{a:?}");
             let (mut a, mut b) = (vec![0.0; segs.len()], vec![0.0; segs.len()]);
-            segs.sum_with::<false>(p, Some(n), &mut a, law);
+            segs.sum_with::<false>(p, Some(n), 0..segs.len(), &mut a, law);
             // SAFETY: AVX2 checked above.
-            unsafe { segs.sum_avx2::<false>(p, Some(n), &mut b, law) };
+            unsafe { segs.sum_avx2::<false>(p, Some(n), 0..segs.len(), &mut b, law) };
             assert_eq!(a, b);
         }
     }

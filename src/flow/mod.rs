@@ -12,6 +12,7 @@ pub mod loads;
 pub mod panel2d;
 pub mod panels;
 pub mod treecode;
+pub mod treecode3d;
 pub mod wake;
 
 use crate::body::{Body, BodyGeometry, HydroLoads, quarter_turn};

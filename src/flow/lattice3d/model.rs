@@ -14,6 +14,7 @@ use crate::case::Case;
 use crate::flow::kernel::Kernel;
 use crate::flow::kernel3d::{RingLattice, Segments};
 use crate::flow::loads::side_velocities;
+use crate::flow::treecode3d;
 use crate::flow::{
     FlowModel, Impulse, LayerStrip, RateHistory, Surface, Trial, WakeState, all_finite,
 };
@@ -36,6 +37,8 @@ pub struct LatticeOptions {
     pub d_t: Option<f64>,
     /// Suction fraction a (eq 4.43).
     pub suction_fraction: f64,
+    /// Wake segments from which the wake's velocities are summed by the treecode.
+    pub tree_from: usize,
 }
 
 /// The lattice and its state between steps: the wake, the ring-strength history (for
@@ -129,6 +132,7 @@ impl LatticeModel {
                 rollup: case.wake.rollup,
                 d_t: case.wake.d_t,
                 suction_fraction: case.suction_fraction(),
+                tree_from: case.wake.tree_segments.unwrap_or(treecode3d::TREE_SEGMENTS),
             },
             dt,
         )
@@ -153,13 +157,18 @@ impl LatticeModel {
         let o = &self.options;
         let (kernel, images) = (&o.kernel, o.span.mirrored);
         let lat = Lattice::new(geom, &o.span);
-        let shed = self.wake_segments(&lat, None);
-        let mut wake_vel = shed.velocities(kernel, &lat.colloc, images);
+        let at = suction_points(&lat, o.suction_fraction);
+        // The wake's velocities at the collocation points, then at the suction points.
+        let targets = [&lat.colloc[..], &at[..]].concat();
+        let induced = |wake: &Segments| {
+            let mut v = treecode3d::velocities(kernel, wake, &targets, images, o.tree_from);
+            let at_suction = v.split_off(lat.colloc.len());
+            (v, at_suction)
+        };
+        let (mut wake_vel, mut wake_at) = induced(&self.wake_segments(&lat, None));
         let gamma = influence.solve(&lat, &wake_vel);
-        let mut wake = shed;
         if o.steady {
-            wake = self.wake_segments(&lat, Some(&gamma));
-            wake_vel = wake.velocities(kernel, &lat.colloc, images);
+            (wake_vel, wake_at) = induced(&self.wake_segments(&lat, Some(&gamma)));
         }
         let bound = lat.segments(&gamma);
         let v_m = bound.velocities(kernel, &lat.colloc, images);
@@ -174,8 +183,6 @@ impl LatticeModel {
         };
         let dp = pressure_jump(&lat, &gamma, &slip, &rate);
         let strips = strip_loads(&lat, &dp);
-        let at = suction_points(&lat, o.suction_fraction);
-        let wake_at = wake.velocities(kernel, &at, images);
         let suction = suction(&lat, kernel, &gamma, &bound, &wake_at, o.suction_fraction);
         LatticeTrial {
             lattice: lat,
@@ -215,9 +222,13 @@ impl LatticeModel {
                         .velocities(&o.kernel, &nodes, o.span.mirrored);
                 // The committed wake: its newest row ends on the trailing edge just shed.
                 let (rows, gamma) = self.wake.lattice(None);
-                let from_wake =
-                    rows.segments(&gamma)
-                        .velocities(&o.kernel, &nodes, o.span.mirrored);
+                let from_wake = treecode3d::velocities(
+                    &o.kernel,
+                    &rows.segments(&gamma),
+                    &nodes,
+                    o.span.mirrored,
+                    o.tree_from,
+                );
                 let v: Vec<Vec3> = from_body
                     .iter()
                     .zip(&from_wake)

@@ -22,6 +22,7 @@ fn options(span: Span, steady: bool, rollup: bool) -> LatticeOptions {
         steady,
         rollup,
         d_t: None,
+        tree_from: crate::flow::treecode3d::TREE_SEGMENTS,
         suction_fraction: 1.0 / PI,
     }
 }
