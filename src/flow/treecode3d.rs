@@ -128,12 +128,12 @@ impl Moments {
                 0.5 * (a[2] + b[2]) - c[2],
             ];
             let alpha = l.map(|x| segs.gamma[j] * x);
-            for i in 0..3 {
-                m.m0[i] += alpha[i];
+            for (i, &al) in alpha.iter().enumerate() {
+                m.m0[i] += al;
                 for k in 0..3 {
-                    m.a[k][i] += d[k] * alpha[i];
+                    m.a[k][i] += d[k] * al;
                     for q in 0..3 {
-                        m.b[k][q][i] += (d[k] * d[q] + l[k] * l[q] / 12.0) * alpha[i];
+                        m.b[k][q][i] += (d[k] * d[q] + l[k] * l[q] / 12.0) * al;
                     }
                 }
             }
