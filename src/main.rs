@@ -1270,7 +1270,7 @@ fn bench_wake_tree3d(cols: usize) {
         }
         (best, out)
     };
-    let mut rows_done: Vec<(usize, f64, f64)> = Vec::new();
+    let mut measured: Vec<(usize, f64, f64)> = Vec::new();
     let mut cells = Vec::new();
     for target in [
         250, 500, 1_000, 2_000, 4_000, 8_000, 16_000, 32_000, 100_000,
@@ -1281,7 +1281,7 @@ fn bench_wake_tree3d(cols: usize) {
         let nodes = &lattice.nodes;
         let repeats = if segs.len() < 20_000 { 3 } else { 1 };
         let (direct_s, direct) = timed(repeats, &|| segs.velocities(&kernel, nodes, true));
-        let (tree_s, tree) = timed(repeats, &|| {
+        let (tree_s, tree) = timed(3, &|| {
             treecode3d::tree_velocities(&kernel, &segs, nodes, true, treecode3d::THETA)
         });
         let largest = direct.iter().fold(0.0f64, |m, v| m.max(v.norm()));
@@ -1290,7 +1290,7 @@ fn bench_wake_tree3d(cols: usize) {
             .zip(&tree)
             .fold(0.0f64, |m, (a, b)| m.max((a - b).norm()))
             / largest;
-        let growth = rows_done.last().map_or(String::new(), |&(s0, _, t0)| {
+        let growth = measured.last().map_or(String::new(), |&(s0, _, t0)| {
             format!(
                 ", tree growth S^{:.2}",
                 (tree_s / t0).ln() / (segs.len() as f64 / s0 as f64).ln()
@@ -1304,19 +1304,21 @@ fn bench_wake_tree3d(cols: usize) {
             1e3 * tree_s,
             direct_s / tree_s
         ));
-        rows_done.push((segs.len(), direct_s, tree_s));
+        measured.push((segs.len(), direct_s, tree_s));
     }
-    let takes_over = rows_done
+    let takes_over = measured
         .iter()
-        .find(|(_, d, t)| t < d)
-        .map_or("never".to_string(), |(s, _, _)| {
-            format!("from {s} segments")
-        });
+        .position(|(_, d, t)| t < d)
+        .unwrap_or(measured.len() - 1);
+    let ((s0, d0, t0), (s1, d1, t1)) = (measured[takes_over], measured[measured.len() - 1]);
+    let exponent = |late: f64, early: f64| (late / early).ln() / (s1 as f64 / s0 as f64).ln();
     say!(
-        "3D wake roll-up velocities, direct sum against the treecode (theta {}, {cols} rings a row, images; the direct sum used below {} segments):\n  {}\n  the tree is faster {takes_over}",
+        "3D wake roll-up velocities, direct sum against the treecode (theta {}, {cols} rings a row, images; the direct sum used below {} segments; the direct sum the fastest of 3 below 20,000 segments, measured once above, the tree the fastest of 3):\n  {}\n  the tree is faster from {s0} segments; from there to the largest wake the direct sum grows as S^{:.2}, the tree as S^{:.2}",
         treecode3d::THETA,
         treecode3d::TREE_SEGMENTS,
-        cells.join("\n  ")
+        cells.join("\n  "),
+        exponent(d1, d0),
+        exponent(t1, t0)
     );
 }
 
