@@ -446,11 +446,13 @@ impl FlowModel for LatticeModel {
         self.options.span.width()
     }
 
-    /// The velocity in the centre plane Y = 0 at the X-Z points.
+    /// The velocity in the centre plane Y = 0 at the X-Z points (the body's and the wake's
+    /// segments by the treecode past its threshold).
     fn induced_velocity(&self, points: &[Vec2]) -> Option<Vec<Vec2>> {
         let segs = self.committed_segments();
         let at: Vec<Vec3> = points.iter().map(|&p| at_span(p, 0.0)).collect();
-        let v = segs.velocities(&self.options.kernel, &at, self.options.span.mirrored);
+        let o = &self.options;
+        let v = treecode3d::velocities(&o.kernel, &segs, &at, o.span.mirrored, o.tree_from);
         Some(v.iter().map(|q| Vec2::new(q.x, q.z)).collect())
     }
 }
