@@ -6,9 +6,9 @@
 //!
 //! Far from a segment a -> b of strength Gamma it acts as the line of vortex particles
 //! alpha = Gamma dl along it, inducing u(x) = sum alpha x G(x - y), G(r) = r / (4 pi |r|^3).
-//! For a cluster of centre c, with r = x - c and d_j the offset of a source point from c,
-//! G(r - d) = G - d_k d_k G + (1/2) d_k d_l d_k d_l G - ..., so
-//!   u = M0 x G - A_k x d_k G + (1/2) B_kl x d_k d_l G,
+//! For a cluster of centre c, with r = x - c, d the offset of a source point from c and D_k
+//! the derivative in r_k, G(r - d) = G - d_k D_k G + (1/2) d_k d_l D_k D_l G - ..., so
+//!   u = M0 x G - A_k x D_k G + (1/2) B_kl x D_k D_l G,
 //! with the moments of the cluster's segments integrated along each segment exactly: M0 =
 //! sum alpha (monopole), A_k = sum (m - c)_k alpha (dipole, first moment, m the midpoint),
 //! B_kl = sum ((m - c)_k (m - c)_l + l_k l_l / 12) alpha (second moment, l = b - a). A ring
@@ -29,6 +29,13 @@
 //!
 //! The mirror image of the half wake in Y = 0 induces R q(RP) at P (4.18-4.22): the tree of
 //! the half wake is evaluated at P and at RP, RP = (x, -y, z).
+//!
+//! # Accuracy and cost
+//!
+//! Measured on rolled-up ring wakes against the direct sum (the tests, `undulate bench`): the
+//! relative rms error falls from 4.9e-3 at theta = 0.7 to 2.0e-5 at 0.2, about as theta^4;
+//! at the default 0.25 it is ~5e-5 from 500 to 1e5 segments, where the tree is 88x faster
+//! than the direct sum and grows as S^1.05 from 2,000 segments.
 
 use super::kernel::Kernel;
 use super::kernel3d::{RingLattice, Segments};
@@ -42,13 +49,13 @@ use std::ops::Range;
 pub const THETA: f64 = 0.25;
 
 /// Below this many wake segments the direct sum is faster than the tree for the roll-up
-/// (measured by `undulate bench`: at theta = 0.25 the tree costs 1.2x the direct sum at ~500
-/// segments, 0.7x at ~1,700). The wakes of `heave-ar8` and `swimmer3d-large` pass it late in
+/// (measured by `undulate bench`: at theta = 0.25 the tree costs 1.1x the direct sum at 480
+/// segments, as much at 976, 0.7x at 2,000). The wakes of `heave-ar8` and `swimmer3d-large` pass it late in
 /// their runs; `wake.tree_segments` moves it.
 pub const TREE_SEGMENTS: usize = 1_000;
 
 /// Below this many targets the direct sum beats building the tree (a tree costs ~0.4 us a
-/// segment to build, the direct sum ~3 ns a target-segment pair with images on 2 cores).
+/// segment to build, the direct sum ~5 ns a target-segment pair with images on 2 cores).
 const TREE_TARGETS: usize = 128;
 
 /// Most segments in a leaf of the tree.
