@@ -15,6 +15,7 @@ use crate::flow::kernel::Kernel;
 use crate::flow::kernel3d::{RingLattice, Segments};
 use crate::flow::loads::side_velocities;
 use crate::flow::panel2d::Panels;
+use crate::flow::treecode3d;
 use crate::flow::{
     FlowModel, Impulse, LayerStrip, RateHistory, Surface, Trial, WakeState, all_finite,
 };
@@ -37,6 +38,8 @@ pub struct LatticeOptions {
     pub d_t: Option<f64>,
     /// Suction fraction a (eq 4.43).
     pub suction_fraction: f64,
+    /// Wake segments from which the wake's velocities are summed by the treecode.
+    pub tree_from: usize,
 }
 
 /// The lattice and its state between steps: the wake, the ring-strength history (for
@@ -131,6 +134,7 @@ impl LatticeModel {
                 rollup: case.wake.rollup,
                 d_t: case.wake.d_t,
                 suction_fraction: case.suction_fraction(),
+                tree_from: case.wake.tree_segments.unwrap_or(treecode3d::TREE_SEGMENTS),
             },
             dt,
         )
@@ -155,13 +159,18 @@ impl LatticeModel {
         let o = &self.options;
         let (kernel, images) = (&o.kernel, o.span.mirrored);
         let lat = Lattice::new(geom, &o.span);
-        let shed = self.wake_segments(&lat, None);
-        let mut wake_vel = shed.velocities(kernel, &lat.colloc, images);
+        let at = suction_points(&lat, o.suction_fraction);
+        // The wake's velocities at the collocation points, then at the suction points.
+        let targets = [&lat.colloc[..], &at[..]].concat();
+        let induced = |wake: &Segments| {
+            let mut v = treecode3d::velocities(kernel, wake, &targets, images, o.tree_from);
+            let at_suction = v.split_off(lat.colloc.len());
+            (v, at_suction)
+        };
+        let (mut wake_vel, mut wake_at) = induced(&self.wake_segments(&lat, None));
         let gamma = influence.solve(&lat, &wake_vel);
-        let mut wake = shed;
         if o.steady {
-            wake = self.wake_segments(&lat, Some(&gamma));
-            wake_vel = wake.velocities(kernel, &lat.colloc, images);
+            (wake_vel, wake_at) = induced(&self.wake_segments(&lat, Some(&gamma)));
         }
         let bound = lat.segments(&gamma);
         let v_m = bound.velocities(kernel, &lat.colloc, images);
@@ -176,8 +185,6 @@ impl LatticeModel {
         };
         let dp = pressure_jump(&lat, &gamma, &slip, &rate);
         let strips = strip_loads(&lat, &dp);
-        let at = suction_points(&lat, o.suction_fraction);
-        let wake_at = wake.velocities(kernel, &at, images);
         let suction = suction(&lat, kernel, &gamma, &bound, &wake_at, o.suction_fraction);
         LatticeTrial {
             lattice: lat,
@@ -217,9 +224,13 @@ impl LatticeModel {
                         .velocities(&o.kernel, &nodes, o.span.mirrored);
                 // The committed wake: its newest row ends on the trailing edge just shed.
                 let (rows, gamma) = self.wake.lattice(None);
-                let from_wake =
-                    rows.segments(&gamma)
-                        .velocities(&o.kernel, &nodes, o.span.mirrored);
+                let from_wake = treecode3d::velocities(
+                    &o.kernel,
+                    &rows.segments(&gamma),
+                    &nodes,
+                    o.span.mirrored,
+                    o.tree_from,
+                );
                 let v: Vec<Vec3> = from_body
                     .iter()
                     .zip(&from_wake)
@@ -445,11 +456,13 @@ impl FlowModel for LatticeModel {
         self.options.span.width()
     }
 
-    /// The velocity in the centre plane Y = 0 at the X-Z points.
+    /// The velocity in the centre plane Y = 0 at the X-Z points (the body's and the wake's
+    /// segments by the treecode past its threshold).
     fn induced_velocity(&self, points: &[Vec2]) -> Option<Vec<Vec2>> {
         let segs = self.committed_segments();
         let at: Vec<Vec3> = points.iter().map(|&p| at_span(p, 0.0)).collect();
-        let v = segs.velocities(&self.options.kernel, &at, self.options.span.mirrored);
+        let o = &self.options;
+        let v = treecode3d::velocities(&o.kernel, &segs, &at, o.span.mirrored, o.tree_from);
         Some(v.iter().map(|q| Vec2::new(q.x, q.z)).collect())
     }
 }
