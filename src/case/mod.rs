@@ -902,7 +902,7 @@ impl Case {
         let (dt, steps) = self.timing()?;
         // The run summary's means are over the last period of steps of dt.
         if let (Some((_, n0)), Some(period)) = (self.start_steps(dt)?, self.midline().period())
-            && ((steps - n0) as f64) < period / dt - 0.5
+            && (steps.saturating_sub(n0) as f64) < period / dt - 0.5
         {
             warn.push(format!(
                 "time.start_until: less than a period of steps of dt = {dt} follows it, so the \
@@ -1223,26 +1223,16 @@ impl Case {
             (None, None) => self.body.l / (self.body.n as f64 * self.speed()),
         };
         let start = self.start_steps(dt)?;
-        // The time the first stretch's steps cover, and their number.
-        let (t0, n0) = start.map_or((0.0, 0), |(dt0, n0)| (n0 as f64 * dt0, n0));
+        // The steps to t_end: the first stretch's, then steps of dt (a run that ends within
+        // the first stretch has only its steps).
         let steps_to = |t_end: f64| -> Result<u64, CaseError> {
-            if t_end <= t0 {
-                return Err(bad(
-                    "time.start_until",
-                    Num(t0),
-                    &format!("before the end of the run, t = {t_end}"),
-                ));
+            match start {
+                Some((dt0, n0)) if t_end <= n0 as f64 * dt0 => steps_for(self, t_end, dt0),
+                Some((dt0, n0)) => Ok(n0 + steps_for(self, t_end - n0 as f64 * dt0, dt)?),
+                None => steps_for(self, t_end, dt),
             }
-            Ok(n0 + steps_for(self, t_end - t0, dt)?)
         };
         let steps = match (t.steps, t.periods, t.t_end) {
-            (Some(n), None, None) if n <= n0 => {
-                return Err(bad(
-                    "time.start_until",
-                    Num(t0),
-                    &format!("before the end of the run, step {n}"),
-                ));
-            }
             (Some(n), None, None) => n,
             (None, Some(p), None) => {
                 let p = positive("time.periods", p)?;
@@ -1680,8 +1670,16 @@ mod tests {
         let resolved = case.resolved().unwrap();
         assert_eq!(resolved.clock().unwrap(), clock);
         assert_eq!(resolved.timing().unwrap(), case.timing().unwrap());
+        // A run that ends within the first stretch has only its steps, and is warned about.
+        let short = Case::load("swimmer3d-large", &["time.start_until=7".into()]).unwrap();
+        assert_eq!(short.timing().unwrap().1, 64);
+        assert!(
+            short
+                .warnings()
+                .iter()
+                .any(|w| w.contains("time.start_until"))
+        );
         for (set, field) in [
-            ("time.start_until=7", "time.start_until"),
             ("time.start_dt=-0.1", "time.start_dt"),
             ("time.start_until=0.01", "time.start_until"),
         ] {
