@@ -1174,9 +1174,6 @@ fn timed_run(case: &Case, mut sinks: Vec<Box<dyn Sink>>) -> anyhow::Result<Vec<S
     Ok(out)
 }
 
-/// Times a case (repeats: the fastest of three runs of each kind, the machine being shared):
-/// per-step cost of recoil steps against the same steps without recoil, and the time the
-/// MCAP and Rerun sinks take in the writing thread (the solver's runs beside it).
 /// The roll-up's wake-on-wake velocities, direct sum against the treecode, on a wake of
 /// 20,000 vortices along a wavy line (the length of a 20,000-step `wagner` run's).
 fn bench_wake_summation() {
@@ -1202,12 +1199,7 @@ fn bench_wake_summation() {
     let (direct_s, direct) = timed(&|| kernel.velocities(&pos, &pos, &gamma));
     let (tree_s, tree) =
         timed(&|| treecode::velocities(&kernel, &pos, &pos, &gamma, treecode::DEFAULT_TOL));
-    let largest = direct.iter().fold(0.0f64, |m, v| m.max(v.norm()));
-    let error = direct
-        .iter()
-        .zip(&tree)
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).norm()))
-        / largest;
+    let error = largest_difference(&direct, &tree);
     say!(
         "wake roll-up, {n} vortices: direct sum {:.1} ms, treecode {:.1} ms ({:.1}x), largest difference {error:.1e} of the largest velocity",
         1e3 * direct_s,
@@ -1284,12 +1276,7 @@ fn bench_wake_tree3d(cols: usize) {
         let (tree_s, tree) = timed(3, &|| {
             treecode3d::tree_velocities(&kernel, &segs, nodes, true, treecode3d::THETA)
         });
-        let largest = direct.iter().fold(0.0f64, |m, v| m.max(v.norm()));
-        let error = direct
-            .iter()
-            .zip(&tree)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).norm()))
-            / largest;
+        let error = largest_difference(&direct, &tree);
         let growth = measured.last().map_or(String::new(), |&(s0, _, t0)| {
             format!(
                 ", tree growth S^{:.2}",
@@ -1445,6 +1432,9 @@ fn bench_piv(recording: &Path, dir: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Times a case (repeats: the fastest of three runs of each kind, the machine being shared):
+/// per-step cost of recoil steps against the same steps without recoil, and the time the
+/// MCAP and Rerun sinks take in the writing thread (the solver's runs beside it).
 fn bench(case_arg: &str, set: &[String]) -> anyhow::Result<ExitCode> {
     const REPEATS: usize = 3;
     let case = Case::load(case_arg, set).map_err(UsageError::from)?;
@@ -1584,4 +1574,17 @@ impl Sink for TimedSink {
     fn finish(&mut self) -> anyhow::Result<()> {
         self.timed(|s| s.finish())
     }
+}
+
+/// The largest difference between two velocity fields, on the largest velocity of `direct`.
+fn largest_difference<const D: usize>(
+    direct: &[nalgebra::SVector<f64, D>],
+    other: &[nalgebra::SVector<f64, D>],
+) -> f64 {
+    let largest = direct.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+    let worst = direct
+        .iter()
+        .zip(other)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).norm()));
+    worst / largest
 }
