@@ -3,6 +3,7 @@
 
 mod common;
 
+use std::f64::consts::PI;
 use undulate::case::Case;
 use undulate::record::reader::Recording;
 use undulate::record::{Body, Loads, Wake};
@@ -374,4 +375,81 @@ fn heave_ar8_recording_holds_the_lattice_its_wake_and_strip_loads() {
     ]);
     let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
     assert_eq!(rows, wake_nodes);
+}
+
+/// Thrust from the pressure jump with the suction and from the fluid impulse (-dI/dt, the
+/// momentum check) at every step of a case, and the last step's ring strengths.
+fn forces_two_ways(name: &str, overrides: &[&str]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let case = Case::load(name, &overrides).unwrap();
+    let mut sim = Simulation::new(&case).unwrap();
+    let (mut pressure, mut impulse, mut rings) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..sim.steps {
+        let rec = sim.advance().unwrap();
+        pressure.push(rec.loads.thrust);
+        impulse.push(rec.loads.thrust_impulse);
+        rings = rec.loads.ring_gamma;
+    }
+    (pressure, impulse, rings)
+}
+
+fn last_quarter_mean(v: &[f64]) -> f64 {
+    let tail = &v[3 * v.len() / 4..];
+    tail.iter().sum::<f64>() / tail.len() as f64
+}
+
+/// Trefftz-plane induced drag (rho = U = 1) of the spanload `te` on `n` uniform strips of the
+/// half span l_Y with its mirror image: trailing vortices at the strip edges, downwash at the
+/// strip centres.
+fn trefftz_drag(te: &[f64], l_y: f64) -> f64 {
+    let n = te.len();
+    let dy = l_y / n as f64;
+    let gamma = |j: isize| -> f64 {
+        let k = if j < 0 { -j - 1 } else { j };
+        te.get(k as usize).copied().unwrap_or(0.0)
+    };
+    let strips = -(n as isize)..n as isize;
+    let edges = -(n as isize)..=n as isize;
+    -0.5 * strips
+        .clone()
+        .map(|j| {
+            let y = (j as f64 + 0.5) * dy;
+            let w: f64 = edges
+                .clone()
+                .map(|k| (gamma(k - 1) - gamma(k)) / (2.0 * PI * (y - k as f64 * dy)))
+                .sum();
+            gamma(j) * w * dy
+        })
+        .sum::<f64>()
+}
+
+/// `impulsive3d` with a frozen wake (issue 11): the frozen rings do not move with the flow,
+/// so the impulse check counts the force that holds them (its flux). Its drag is then the
+/// Trefftz-plane drag of the trailing-edge spanload within 1% (without the flux it was zero),
+/// a consistency of two far-field forms. The pressure-integrated drag lies 12% above both at
+/// these 8 x 8 rings (its first-order discretisation error, 3% at 32 x 32).
+#[test]
+fn frozen_wake_impulse_drag_is_the_trefftz_drag() {
+    let (pressure, impulse, rings) = forces_two_ways("impulsive3d", &["wake.rollup=false"]);
+    let (d_p, d_i) = (-last_quarter_mean(&pressure), -last_quarter_mean(&impulse));
+    let d_t = trefftz_drag(&rings[rings.len() - 8..], 2.0);
+    println!(
+        "impulsive3d frozen, last quarter: drag from the pressure {d_p:.6}, the impulse {d_i:.6}, \
+         Trefftz {d_t:.6}"
+    );
+    assert!((d_i / d_t - 1.0).abs() < 0.01, "{d_i} vs {d_t}");
+    assert!(d_p > d_t && d_p < 1.15 * d_t, "{d_p} vs {d_t}");
+}
+
+/// `impulsive3d` with its wake truncated at 5 chords (issue 11): the rows dropped keep their
+/// impulse in the check, so dropping them is no force: after 2 time units the impulse and
+/// pressure thrusts stay within 0.01 of each other at every step (0.58 when it was lost).
+#[test]
+fn truncating_the_wake_is_no_impulse_force() {
+    let (pressure, impulse, _) = forces_two_ways("impulsive3d", &["wake.D_T=5"]);
+    let worst = (16..pressure.len())
+        .map(|k| (impulse[k] - pressure[k]).abs())
+        .fold(0.0f64, f64::max);
+    println!("impulsive3d with D_T = 5: worst |impulse - pressure| thrust {worst:.5}");
+    assert!(worst < 0.01, "{worst}");
 }

@@ -76,6 +76,34 @@ impl Segments {
         self.gamma.is_empty()
     }
 
+    /// Segment k's end points.
+    fn ends(&self, k: usize) -> (Vec3, Vec3) {
+        (
+            Vec3::new(self.ax[k], self.ay[k], self.az[k]),
+            Vec3::new(self.bx[k], self.by[k], self.bz[k]),
+        )
+    }
+
+    /// Every segment's midpoint.
+    pub fn midpoints(&self) -> Vec<Vec3> {
+        (0..self.len())
+            .map(|k| {
+                let (a, b) = self.ends(k);
+                0.5 * (a + b)
+            })
+            .collect()
+    }
+
+    /// The Kutta-Joukowski force and its moment about the origin, (rho = 1) sum of
+    /// Gamma_k u_k ^ (b_k - a_k), with `velocity[k]` the velocity at segment k's midpoint.
+    pub fn kutta_joukowski(&self, velocity: &[Vec3]) -> (Vec3, Vec3) {
+        (0..self.len()).fold((Vec3::zeros(), Vec3::zeros()), |(f, m), k| {
+            let (a, b) = self.ends(k);
+            let fk = self.gamma[k] * velocity[k].cross(&(b - a));
+            (f + fk, m + (0.5 * (a + b)).cross(&fk))
+        })
+    }
+
     /// Velocity induced at `p` by every segment (eq 4.16 with the core law on d, 4.17), and
     /// with `images` by their mirror images in Y = 0 as well (4.18-4.22).
     pub fn velocity(&self, kernel: &Kernel, p: Vec3, images: bool) -> Vec3 {

@@ -15,7 +15,7 @@ use crate::flow::kernel::Kernel;
 use crate::flow::kernel3d::{RingLattice, Segments};
 use crate::flow::loads::side_velocities;
 use crate::flow::{
-    FlowModel, Impulse, LayerStrip, RateHistory, Surface, Trial, WakeState, all_finite,
+    FlowModel, Impulse, LayerStrip, RateHistory, Surface, Trial, Truncated, WakeState, all_finite,
 };
 use crate::kinematics::{BodySamples, Frame};
 use crate::recoil::TrialFrame;
@@ -50,6 +50,9 @@ pub struct LatticeModel {
     bound_nodes: Vec<Vec3>,
     bound: Vec<f64>,
     n_x: usize,
+    /// What the wake rows dropped so far carried (their impulse, for the impulse check).
+    #[serde(default)]
+    truncated: Truncated,
 }
 
 /// What every trial of a step shares: the midline and the factored influence matrix.
@@ -111,6 +114,7 @@ impl LatticeModel {
             bound_nodes: Vec::new(),
             bound: Vec::new(),
             n_x: 0,
+            truncated: Truncated::default(),
         }
     }
 
@@ -227,7 +231,14 @@ impl LatticeModel {
             }
             if let Some(d) = o.d_t {
                 let te = lat.te_nodes()[0];
-                self.wake.truncate(te, d);
+                let (rings, gamma) = self.wake.truncate(te, d);
+                let gone = ring_impulse(&rings, &gamma, o.span.mirrored);
+                let [x, z, angular] = &mut self.truncated.impulse;
+                (*x, *z, *angular) = (
+                    *x + gone.linear.x,
+                    *z + gone.linear.y,
+                    *angular + gone.angular,
+                );
             }
             if !all_finite(self.wake.nodes().iter().flat_map(|p| p.iter())) {
                 return Err("wake node position");
@@ -398,6 +409,7 @@ impl FlowModel for LatticeModel {
             y: rings.nodes.iter().map(|p| p.y).collect(),
             gamma,
             n_span: self.options.span.n(),
+            truncated: self.truncated,
             ..Default::default()
         }
     }
@@ -418,17 +430,41 @@ impl FlowModel for LatticeModel {
         })
     }
 
+    /// Bound and wake rings, with the rows truncated so far as they were dropped. A frozen
+    /// wake does not move with the flow, so the force that holds it is not the body's: the
+    /// impulse carries minus it and its moment as its `flux`, as the 2D panels' (issue 16):
+    /// the force the flow exerts on the held rings, the Kutta-Joukowski sum over the wake's
+    /// legs of the velocity of every bound and wake segment at their midpoints.
     fn impulse(&self, trial: &Trial<LatticeTrial>) -> Impulse {
+        let o = &self.options;
         let lat = &trial.model.lattice;
-        let images = self.options.span.mirrored;
+        let images = o.span.mirrored;
         let body = ring_impulse(&lat.rings, &trial.model.ring_gamma, images);
         let (rings, gamma) = self.trial_wake(&trial.model);
         let wake = ring_impulse(&rings, &gamma, images);
-        Impulse {
-            linear: body.linear + wake.linear,
-            angular: body.angular + wake.angular,
+        let [gone_x, gone_z, gone_angular] = self.truncated.impulse;
+        let mut impulse = Impulse {
+            linear: body.linear + wake.linear + Vec2::new(gone_x, gone_z),
+            angular: body.angular + wake.angular + gone_angular,
             ..Default::default()
+        };
+        if !o.rollup {
+            let mut all = lat.segments(&trial.model.ring_gamma);
+            let mut free = rings.segments(&gamma);
+            all.append(&free);
+            // The trailing-edge rings' aft legs lie on the front legs of the row shed at
+            // this trial: the vorticity there is their net, the part shed at this step.
+            let (te, te_gamma) = (lat.te_nodes(), lat.te_gamma(&trial.model.ring_gamma));
+            for (j, &g) in te_gamma.iter().enumerate() {
+                free.push(te[j + 1], te[j], g);
+            }
+            let u = all.velocities(&o.kernel, &free.midpoints(), images);
+            let (force, moment) = free.kutta_joukowski(&u);
+            let halves = o.span.halves();
+            impulse.flux = -halves * Vec2::new(force.x, force.z);
+            impulse.flux_moment = -halves * moment.y;
         }
+        impulse
     }
 
     fn reference_span(&self) -> f64 {

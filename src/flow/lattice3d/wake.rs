@@ -99,8 +99,9 @@ impl Wake3d {
     }
 
     /// Drops the oldest ring rows, whole (so Kelvin's theorem still holds), while every node
-    /// of the row in front of them is farther than `d_t` from `from`.
-    pub fn truncate(&mut self, from: Vec3, d_t: f64) {
+    /// of the row in front of them is farther than `d_t` from `from`; returns the dropped
+    /// rings and their strengths.
+    pub fn truncate(&mut self, from: Vec3, d_t: f64) -> (RingLattice, Vec<f64>) {
         let w = self.n_y + 1;
         let mut drop = 0;
         while self.node_rows() - drop >= 2
@@ -110,7 +111,23 @@ impl Wake3d {
         {
             drop += 1;
         }
+        // The dropped rings, front first as in [`Wake3d::lattice`], end on the row in front
+        // of them, which stays as the wake's last row.
+        let node_rows = if drop > 0 { drop + 1 } else { 0 };
+        let dropped = RingLattice {
+            rows: drop,
+            cols: self.n_y,
+            nodes: (0..node_rows)
+                .rev()
+                .flat_map(|r| self.nodes[r * w..(r + 1) * w].to_vec())
+                .collect(),
+        };
+        let gamma = (0..drop)
+            .rev()
+            .flat_map(|r| self.gamma[r * self.n_y..(r + 1) * self.n_y].to_vec())
+            .collect();
         self.nodes.drain(..drop * w);
         self.gamma.drain(..drop * self.n_y);
+        (dropped, gamma)
     }
 }
