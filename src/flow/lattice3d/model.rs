@@ -410,7 +410,6 @@ impl FlowModel for LatticeModel {
             gamma,
             n_span: self.options.span.n(),
             truncated: self.truncated,
-            ..Default::default()
         }
     }
 
