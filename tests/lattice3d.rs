@@ -72,30 +72,7 @@ fn heave_ar8_thrust_matches_pterasoftware() {
 /// A waving plate of AR 4 (Table 4.1's wave at five times its amplitude), 10 x 4 rings on the
 /// half span, free wake, the body's mass 0.065 per unit span over the whole span, recoil
 /// (R, Theta) from t = T.
-const WAVING3D_RECOIL: &str = r#"
-name = "waving3d-recoil-test"
-[body]
-N = 10
-panelling = "uniform"
-M_b = 0.26
-[motion]
-kind = "waving"
-U = 1.0
-A = 0.025
-B = 0.06
-k = 6.283185307179586
-omega = 7.853981633974483
-[time]
-steps_per_period = 20
-periods = 2
-[recoil]
-enabled = true
-t_r_over_T = 1.0
-[flow]
-model = "lattice"
-n_span = 4
-aspect_ratio = 4.0
-"#;
+const WAVING3D_RECOIL: &str = include_str!("data/waving3d-recoil.toml");
 
 /// Recoil on a 3D case (criteria 14 and 16): after t_r the lateral-force and moment
 /// residuals (inertia included) are below 1e-9 of the peak force every step, and a trial is

@@ -100,40 +100,18 @@ fn ar20_strip_drag_per_span_follows_2d() {
     assert!(d2 > 0.0 && err.abs() < 0.02, "{d3} vs {d2}");
 }
 
-/// A waving plate of AR 4 (Table 4.1's wave at five times its amplitude), 10 x 4 rings on the
-/// half span, the mass 0.065 per unit span over the whole span, with the full recoil (R_X,
-/// R, Theta) from t = T, the strips' boundary layer from t = T and the large-amplitude beam.
-const FULL_RECOIL_3D: &str = r#"
-name = "waving3d-full-recoil-test"
-[body]
-N = 10
-panelling = "uniform"
-M_b = 0.26
-[motion]
-kind = "waving"
-U = 1.0
-A = 0.025
-B = 0.06
-k = 6.283185307179586
-omega = 7.853981633974483
-[time]
-steps_per_period = 20
-periods = 3
-[boundary_layer]
-Re = 3.3e4
-s0 = 0.1
-t_start_over_T = 1.0
-[recoil]
-enabled = true
-streamwise = true
-t_r_over_T = 1.0
-[beam]
-model = "large"
-[flow]
-model = "lattice"
-n_span = 4
-aspect_ratio = 4.0
-"#;
+/// `tests/data/waving3d-recoil.toml` (a waving plate of AR 4, Table 4.1's wave at five times
+/// its amplitude, 10 x 4 rings on the half span, the mass 0.065 per unit span over the whole
+/// span) with the full recoil (R_X, R, Theta) from t = T, the strips' boundary layer from
+/// t = T and the large-amplitude beam, for three periods.
+const FULL_RECOIL_3D: [&str; 6] = [
+    "time.periods=3",
+    "boundary_layer.Re=3.3e4",
+    "boundary_layer.s0=0.1",
+    "boundary_layer.t_start_over_T=1.0",
+    "recoil.streamwise=true",
+    "beam.model=\"large\"",
+];
 
 fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
@@ -146,7 +124,9 @@ fn max_abs(v: &[f64]) -> f64 {
 #[test]
 fn full_recoil_with_drag_and_beam_on_the_lattice() {
     let start = std::time::Instant::now();
-    let case = undulate::case::Case::parse(FULL_RECOIL_3D, &[]).unwrap();
+    let set: Vec<String> = FULL_RECOIL_3D.iter().map(|s| s.to_string()).collect();
+    let case =
+        undulate::case::Case::parse(include_str!("data/waving3d-recoil.toml"), &set).unwrap();
     let recs = run_collect(&case).unwrap();
     let peak = recs
         .iter()
