@@ -249,6 +249,8 @@ pub struct Forces {
     /// Moment about the frame origin, Y-component of sum r ^ F (eq 3.9), friction couples
     /// included.
     pub moment: f64,
+    /// The skin friction's part of `moment`: its forces' moment and its couples.
+    pub drag_moment: f64,
 }
 
 /// The one list of discrete loads on the body at a trial: each segment's hydrodynamic load
@@ -290,6 +292,7 @@ impl BodyLoads {
             suction: nose,
             drag: Vec2::zeros(),
             moment: wedge(geom.nodes[0] - origin, nose),
+            drag_moment: 0.0,
         };
         for p in self.segments.iter().flatten() {
             f.force += p.force;
@@ -297,8 +300,10 @@ impl BodyLoads {
         }
         if let Some(fr) = &self.friction {
             for j in 0..geom.n() {
-                f.drag += fr.drag[j] * geom.tangent[j];
+                let drag = fr.drag[j] * geom.tangent[j];
+                f.drag += drag;
                 f.moment += fr.couple[j];
+                f.drag_moment += wedge(self.segments[j][0].point - origin, drag) + fr.couple[j];
             }
         }
         f

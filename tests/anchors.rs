@@ -147,16 +147,18 @@ fn garrick_thrust_power_and_efficiency() {
 }
 
 /// The momentum check (issue 16): on the built-in swimming cases at their defaults the mean
-/// thrust from the pressure jump and suction is within 2% of the fluid impulse's. Left out:
+/// thrust from the pressure jump and suction is within 2% of the fluid impulse's, and the
+/// moment (skin friction out) within 2% rms of the angular impulse's: 0.24% on saithe-2d and
+/// 1.2% on eel-recoil, 36% and 47% before the amalgamation's angular impulse was counted. Left out:
 /// `pitch-heave` with a rolling-up wake, 2.1% apart at its default N = 40 (1.2% at N = 80);
 /// its `undulate validate` row shows it.
 #[test]
 fn pressure_thrust_agrees_with_the_fluid_impulse() {
-    use undulate::validate::anchors::{MOMENTUM_CASES, thrust_two_ways};
+    use undulate::validate::anchors::{MOMENTUM_CASES, momentum_check};
     let swimmers: Vec<_> = MOMENTUM_CASES
         .iter()
         .filter(|(name, _)| *name != "pitch-heave")
-        .map(|(name, set)| thrust_two_ways(name, set))
+        .flat_map(|(name, set)| momentum_check(name, set))
         .collect();
     check(&swimmers);
 }
@@ -197,14 +199,14 @@ fn chopra_large_trends() {
 /// jump), and Kelvin's sum with the dropped circulation stays zero.
 #[test]
 fn truncation_keeps_the_impulse_and_the_circulation_it_drops() {
-    use undulate::validate::anchors::{kelvin, thrust_two_ways};
+    use undulate::validate::anchors::{kelvin, momentum_check};
     let set = ["wake.rollup=true", "wake.D_T=3.0"];
     let case = undulate::case::Case::load("pitch-heave", &set.map(String::from)).unwrap();
     let recs = undulate::sim::run_collect(&case).unwrap();
     let dropped = recs.last().unwrap().wake.truncated_circulation;
     println!("circulation dropped by the end: {dropped:.3e}");
     assert!(dropped.abs() > 1e-3, "the run truncates");
-    let two_ways = thrust_two_ways("pitch-heave", &set);
+    let [two_ways, _] = momentum_check("pitch-heave", &set);
     println!("{}: error {:.3e}", two_ways.name, two_ways.error);
     assert!(two_ways.error < 0.03, "{}", two_ways.error);
     check(&[kelvin("pitch-heave", &set.map(String::from))]);

@@ -110,6 +110,9 @@ pub struct WakeState {
     pub n_span: usize,
     /// What the vortices truncated so far carried when they were dropped.
     pub truncated: Truncated,
+    /// The angular impulse the amalgamation has removed so far: it keeps the circulation and
+    /// the fluid impulse, not the angular impulse, which the moment check keeps counting.
+    pub amalgamated_angular: f64,
 }
 
 /// The circulation and fluid impulse (I_X, I_Z, A as in [`Impulse`]) of the vortices a

@@ -66,6 +66,9 @@ pub struct PanelModel {
     /// What the truncation has dropped (issue 16).
     #[serde(default)]
     truncated: Truncated,
+    /// The angular impulse the amalgamation has removed so far (issue 16).
+    #[serde(default)]
+    amalgamated: f64,
     history: RateHistory,
     /// The committed bound vortices (for the velocity induced in the field).
     #[serde(with = "crate::serde_points::points")]
@@ -122,6 +125,7 @@ impl PanelModel {
             wake: Wake::default(),
             bound_total: 0.0,
             truncated: Truncated::default(),
+            amalgamated: 0.0,
             history: RateHistory::default(),
             bound_at: Vec::new(),
             bound: Vec::new(),
@@ -257,7 +261,7 @@ impl FlowModel for PanelModel {
         }
         let te = geom.trailing_edge();
         if let Some(d) = self.wake_options.d_a {
-            self.wake.amalgamate(te, d);
+            self.amalgamated += self.wake.amalgamate(te, d);
         }
         if let Some(d) = self.wake_options.d_t {
             let dropped = self.wake.truncate(te, d);
@@ -280,6 +284,7 @@ impl FlowModel for PanelModel {
             pos: w.pos,
             gamma: w.gamma,
             truncated: self.truncated,
+            amalgamated_angular: self.amalgamated,
             ..Default::default()
         }
     }
@@ -298,7 +303,7 @@ impl FlowModel for PanelModel {
         let [gone_x, gone_z, gone_angular] = self.truncated.impulse;
         let mut impulse = Impulse {
             linear: bound.linear + free.linear + Vec2::new(gone_x, gone_z),
-            angular: bound.angular + free.angular + gone_angular,
+            angular: bound.angular + free.angular + gone_angular + self.amalgamated,
             ..Impulse::default()
         };
         if !self.wake_options.rollup {

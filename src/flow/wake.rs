@@ -55,10 +55,14 @@ impl Wake {
     }
 
     /// Merges neighbouring vortices of the same sign that are both farther than `d_a` from
-    /// the trailing edge into one at their centroid of vorticity (eqs 2.80-2.82).
-    pub fn amalgamate(&mut self, trailing_edge: Vec2, d_a: f64) {
+    /// the trailing edge into one at their centroid of vorticity (eqs 2.80-2.82), and returns
+    /// the angular impulse the merges removed. A merge keeps the circulation and the fluid
+    /// impulse but not the angular impulse A = -(1/2) sum Gamma |X|^2: merging Gamma_1 at X_1
+    /// and Gamma_2 at X_2 removes -(1/2) Gamma_1 Gamma_2 / (Gamma_1 + Gamma_2) |X_1 - X_2|^2.
+    pub fn amalgamate(&mut self, trailing_edge: Vec2, d_a: f64) -> f64 {
         let far = |p: Vec2| (p - trailing_edge).norm() > d_a;
         let mut out = Wake::default();
+        let mut removed = 0.0;
         for (&p, &g) in self.pos.iter().zip(&self.gamma) {
             if let (Some(last_p), Some(last_g)) = (out.pos.last_mut(), out.gamma.last_mut())
                 && far(p)
@@ -66,6 +70,7 @@ impl Wake {
                 && g * *last_g > 0.0
             {
                 let total = *last_g + g;
+                removed -= 0.5 * *last_g * g / total * (p - *last_p).norm_squared();
                 *last_p += (g / total) * (p - *last_p);
                 *last_g = total;
                 continue;
@@ -73,6 +78,7 @@ impl Wake {
             out.shed(p, g);
         }
         *self = out;
+        removed
     }
 
     /// Drops the vortices farther than `d_t` from the trailing edge, and returns them.
@@ -95,6 +101,7 @@ impl Wake {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::flow::Impulse;
     use crate::flow::kernel::CoreModel;
 
     #[test]
@@ -105,9 +112,15 @@ mod tests {
         w.shed(Vec2::new(12.0, 0.0), -2.0);
         w.shed(Vec2::new(0.5, 0.0), -1.0);
         w.shed(Vec2::new(0.4, 0.0), -1.0);
-        w.amalgamate(Vec2::zeros(), 2.0);
+        let before = Impulse::of_vortices(&w.pos, &w.gamma);
+        let removed = w.amalgamate(Vec2::zeros(), 2.0);
         assert_eq!(w.gamma, vec![4.0, -2.0, -1.0, -1.0]);
         assert!((w.pos[0] - Vec2::new(10.75, 0.0)).norm() < 1e-14);
+        // The fluid impulse stays; the angular impulse loses what the merge returns.
+        let after = Impulse::of_vortices(&w.pos, &w.gamma);
+        assert!((after.linear - before.linear).norm() < 1e-13);
+        assert_eq!(removed, -0.5 * 1.0 * 3.0 / 4.0);
+        assert!((after.angular + removed - before.angular).abs() < 1e-13);
         let dropped = w.truncate(Vec2::zeros(), 11.0);
         assert_eq!(w.gamma, vec![4.0, -1.0, -1.0]);
         assert_eq!(dropped.gamma, vec![-2.0]);

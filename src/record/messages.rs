@@ -133,6 +133,11 @@ pub struct Wake {
     pub truncated_impulse_z: f64,
     #[serde(default, skip_serializing_if = "is_nought")]
     pub truncated_angular_impulse: f64,
+    /// With amalgamation (`wake.D_A`): the angular impulse the merges have removed so far
+    /// (a merge keeps the circulation and the fluid impulse, not the angular impulse), which
+    /// `/loads` `moment_impulse` keeps counting; 0 and left out without.
+    #[serde(default, skip_serializing_if = "is_nought")]
+    pub amalgamated_angular_impulse: f64,
 }
 
 fn is_nought(x: &f64) -> bool {
@@ -232,6 +237,11 @@ pub struct Loads {
     /// `ring_dp`. Empty in 2D.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub ring_gamma: Vec<f64>,
+    /// With a boundary layer: the skin friction's part of `moment` (its forces' moment about
+    /// the same point and its couples), so that `moment - drag_moment` is what
+    /// `moment_impulse` checks; 0 and left out without.
+    #[serde(default, skip_serializing_if = "is_nought")]
+    pub drag_moment: f64,
 }
 
 /// The recoil correction at one step (topic /recoil, Section 3.3).
@@ -391,8 +401,8 @@ macro_rules! floats {
 }
 
 floats!(Body; t; s, x, z, xc, zc, sc, nx, nz, u, w, y, yc);
-floats!(Wake; t, circulation, truncated_circulation, truncated_impulse_x, truncated_impulse_z, truncated_angular_impulse; x, z, gamma, y);
-floats!(Loads; t, lift, thrust, drag_x, drag_z, suction, moment, cl, ct, inertia_x, inertia_z, inertia_moment, thrust_impulse, lift_impulse, moment_impulse, power; sc, dp, gamma, fx, fz, ring_dp, ring_gamma);
+floats!(Wake; t, circulation, truncated_circulation, truncated_impulse_x, truncated_impulse_z, truncated_angular_impulse, amalgamated_angular_impulse; x, z, gamma, y);
+floats!(Loads; t, lift, thrust, drag_x, drag_z, suction, moment, cl, ct, inertia_x, inertia_z, inertia_moment, thrust_impulse, lift_impulse, moment_impulse, power, drag_moment; sc, dp, gamma, fx, fz, ring_dp, ring_gamma);
 floats!(Recoil; t, r_x, r_x_dot, r_z, theta, r_z_dot, theta_dot, residual_x, residual_z, residual_moment; );
 floats!(Drag; t, total, cd; s, upper, lower, e_upper, e_lower, edge_upper, edge_lower);
 floats!(Beam; t, power_total, tail_m, tail_f, tail_g; s, m, f, g, kappa, power);

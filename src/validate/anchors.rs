@@ -258,8 +258,8 @@ fn pitch_heave_theory(case: &Case) -> PitchHeaveTheory {
     }
 }
 
-/// Linear theories (Theodorsen, Garrick) are compared in the small-amplitude limit: the
-/// case with its heave and pitch amplitudes divided by this. The lift scales back with it,
+/// Linear theories (Theodorsen, Garrick, Wu) are compared in the small-amplitude limit: the
+/// case with its amplitudes (heave and pitch; waving A and B) divided by this. The lift scales back with it,
 /// thrust and power with its square. At `pitch-heave`'s own amplitudes (pitch 0.1 rad) the
 /// thrust is some 7% below the linear limit (issue 16's note).
 const LINEAR_LIMIT: f64 = 10.0;
@@ -424,7 +424,7 @@ pub fn garrick_power(name: &str, overrides: &[String]) -> Vec<Anchor> {
 /// with the linear envelope h = B s sin(ks - omega t), zero at the nose and waving-small's
 /// A = 0.05 at the tail (B = 0.025, l = 2).
 pub fn wu(linear: bool) -> Vec<Anchor> {
-    let (label, set) = if linear {
+    let (label, mut set) = if linear {
         (
             "waving-small, linear envelope",
             vec!["motion.A=0".to_string(), "motion.B=0.025".to_string()],
@@ -432,6 +432,10 @@ pub fn wu(linear: bool) -> Vec<Anchor> {
     } else {
         ("waving-small", vec![])
     };
+    if let Motion::Waving { a, b_amp, .. } = load("waving-small", &set).motion {
+        set.push(format!("motion.A={}", a / LINEAR_LIMIT));
+        set.push(format!("motion.B={}", b_amp / LINEAR_LIMIT));
+    }
     let case = load("waving-small", &set);
     let theory = match case.motion {
         Motion::Waving {
@@ -452,17 +456,20 @@ pub fn wu(linear: bool) -> Vec<Anchor> {
         _ => panic!("waving-small is a held-speed waving plate with a linear envelope"),
     };
     let m = period_means(&case);
+    let back = LINEAR_LIMIT * LINEAR_LIMIT;
     vec![
         Anchor::relative(
-            format!("{label}: mean C_T against Wu (1961)"),
-            theory.thrust(),
-            m.ct,
+            format!("{label}, amplitudes / {LINEAR_LIMIT}: mean C_T x {back} against Wu (1961)"),
+            back * theory.thrust(),
+            back * m.ct,
             0.03,
         ),
         Anchor::relative(
-            format!("{label}: mean power coefficient against Wu (1961)"),
-            theory.power,
-            m.cp,
+            format!(
+                "{label}, amplitudes / {LINEAR_LIMIT}: mean power coefficient x {back} against Wu (1961)"
+            ),
+            back * theory.power,
+            back * m.cp,
             0.03,
         ),
     ]
@@ -718,22 +725,38 @@ pub const MOMENTUM_CASES: [(&str, &[&str]); 5] = [
     ("pitch-heave", &["wake.rollup=true"]),
 ];
 
-/// The mean thrust over the last period from the pressure jump and suction against the
-/// same from the fluid impulse of all vorticity, bound and free (a second method), within 2%.
-pub fn thrust_two_ways(name: &str, overrides: &[&str]) -> Anchor {
+/// The momentum check on a case: the mean thrust over the last period from the pressure jump
+/// and suction against the same from the fluid impulse of all vorticity, bound and free (a
+/// second method), within 2%; and the moment (its skin friction taken out) against the
+/// angular impulse's, as the rms of their difference over the period on the rms moment,
+/// within 2% (the issue asks 1% of the lateral force; for the moment it sets no figure).
+pub fn momentum_check(name: &str, overrides: &[&str]) -> [Anchor; 2] {
     let set: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
     let case = load(name, &set);
     let recs = last_period(&case, &run(&case));
-    let mean = |f: fn(&StepRecord) -> f64| recs.iter().map(f).sum::<f64>() / recs.len() as f64;
-    Anchor::relative(
-        format!(
-            "{name} {}: mean thrust, pressure against impulse",
-            set.join(" ")
+    let mean = |f: &dyn Fn(&StepRecord) -> f64| recs.iter().map(f).sum::<f64>() / recs.len() as f64;
+    let what: Vec<&str> = std::iter::once(name)
+        .chain(overrides.iter().copied())
+        .collect();
+    let what = what.join(" ");
+    let inviscid = |r: &StepRecord| r.loads.moment - r.loads.drag_moment;
+    let rms = mean(&|r| inviscid(r).powi(2)).sqrt();
+    let apart = mean(&|r| (inviscid(r) - r.loads.moment_impulse).powi(2)).sqrt() / rms;
+    [
+        Anchor::relative(
+            format!("{what}: mean thrust, pressure against impulse"),
+            mean(&|r| r.loads.thrust_impulse),
+            mean(&|r| r.loads.thrust),
+            0.02,
         ),
-        mean(|r| r.loads.thrust_impulse),
-        mean(|r| r.loads.thrust),
-        0.02,
-    )
+        Anchor::new(
+            format!("{what}: moment (friction out) against angular impulse, rms apart / rms"),
+            rms,
+            rms,
+            apart,
+            0.02,
+        ),
+    ]
 }
 
 /// Theodorsen's function itself, against the tabulated C(k) (a check of the reference).
@@ -782,7 +805,7 @@ const GROUPS: [Group; 21] = [
     ("momentum check", || {
         MOMENTUM_CASES
             .iter()
-            .map(|(name, set)| thrust_two_ways(name, set))
+            .flat_map(|(name, set)| momentum_check(name, set))
             .collect()
     }),
     ("Kelvin", || {

@@ -428,6 +428,7 @@ impl FlowModel for LatticeModel {
             gamma,
             n_span: self.options.span.n(),
             truncated: self.truncated,
+            ..Default::default()
         }
     }
 
