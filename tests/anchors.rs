@@ -164,17 +164,16 @@ fn pressure_thrust_agrees_with_the_fluid_impulse() {
 }
 
 /// Wu (1961), uniform envelope: `waving-small`'s mean thrust and input power within 3% of the
-/// small-amplitude waving plate (issue 16).
+/// small-amplitude waving plate (issue 16), in the small-amplitude limit: +0.44% and +0.50%
+/// on the case's cosine panels (+4.2% and +5.3% on uniform panels).
 #[test]
-#[ignore = "issue 16 open: the solution converges at order 0.7; at the defaults thrust +2.9%, power +3.8%"]
 fn wu_waving_plate_uniform_envelope() {
     check(&wu(false));
 }
 
 /// Wu (1961), linear envelope (zero at the nose, 0.05 at the tail): mean thrust and input
-/// power within 3% (issue 16).
+/// power within 3% (issue 16): +0.40% and +0.35% (uniform panels: +5.7%, +6.6%).
 #[test]
-#[ignore = "issue 16 open: the solution converges at order 0.7; at the defaults thrust +4.3%, power +5.3%"]
 fn wu_waving_plate_linear_envelope() {
     check(&wu(true));
 }
