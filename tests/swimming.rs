@@ -179,10 +179,10 @@ fn mean_thrust(set: &[&str]) -> f64 {
 }
 
 /// Section 3.4, Fig. 3.5: the small-amplitude waving plate's mean thrust converges as N and
-/// T/dt grow together and as N grows (successive differences shrink: 1.4e-5 and 4.8e-5 apart
-/// at N = 50, 100, 200 on the cosine panels). At the default N = 100 alone, T/dt from 100 to
+/// T/dt grow together and as N grows (successive differences shrink: 4.8e-5, then 1.4e-5 at
+/// N = 50, 100, 200 on the cosine panels). At the default N = 100 alone, T/dt from 100 to
 /// 400 moves it by 0.1%, in steps that do not shrink (0.03%, 0.07%; 0.09% to 800): the
-/// shed vortex's distance U dt against the small trailing-edge panel (13 to 3 times it) is
+/// shed vortex's distance U dt against the small trailing-edge panel (25 to 6 times it) is
 /// an error the shedding model leaves (issue 16's note), so that leg is bounded, at 0.25%.
 #[test]
 fn waving_plate_mean_thrust_converges() {

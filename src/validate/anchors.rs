@@ -259,8 +259,8 @@ fn pitch_heave_theory(case: &Case) -> PitchHeaveTheory {
 }
 
 /// Linear theories (Theodorsen, Garrick, Wu) are compared in the small-amplitude limit: the
-/// case with its amplitudes (heave and pitch; waving A and B) divided by this. The lift scales back with it,
-/// thrust and power with its square. At `pitch-heave`'s own amplitudes (pitch 0.1 rad) the
+/// case with its amplitudes (heave and pitch; waving A and B) divided by this. The lift
+/// scales back with it, thrust and power with its square. At `pitch-heave`'s own amplitudes (pitch 0.1 rad) the
 /// thrust is some 7% below the linear limit (issue 16's note).
 const LINEAR_LIMIT: f64 = 10.0;
 
@@ -741,6 +741,7 @@ pub fn momentum_check(name: &str, overrides: &[&str]) -> [Anchor; 2] {
     let what = what.join(" ");
     let inviscid = |r: &StepRecord| r.loads.moment - r.loads.drag_moment;
     let rms = mean(&|r| inviscid(r).powi(2)).sqrt();
+    let rms_impulse = mean(&|r| r.loads.moment_impulse.powi(2)).sqrt();
     let apart = mean(&|r| (inviscid(r) - r.loads.moment_impulse).powi(2)).sqrt() / rms;
     [
         Anchor::relative(
@@ -750,9 +751,9 @@ pub fn momentum_check(name: &str, overrides: &[&str]) -> [Anchor; 2] {
             0.02,
         ),
         Anchor::new(
-            format!("{what}: moment (friction out) against angular impulse, rms apart / rms"),
+            format!("{what}: rms moment (friction out) against angular impulse's, rms apart / rms"),
             rms,
-            rms,
+            rms_impulse,
             apart,
             0.02,
         ),
