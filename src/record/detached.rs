@@ -1,8 +1,11 @@
 //! A sink on a thread of its own behind a bounded queue, so that a viewer can never hold the
-//! run: a slow one costs dropped viewer messages (counted, one warning), a silent one a
-//! warning at the end after a time limit; neither slows the solver nor touches the MCAP.
+//! run: a slow one costs dropped viewer messages, a silent one a wait at the end up to a time
+//! limit; neither slows the solver nor touches the MCAP. A viewer's troubles cost one warning,
+//! at the first of them; what followed (steps dropped, how its stream ended) is said in notes.
 
 use super::{Due, Sink, StepRecord};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
 use std::time::{Duration, Instant};
 
@@ -17,19 +20,39 @@ enum Message {
 /// What a detached sink does when its queue is full.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WhenFull {
-    /// Wait (a file: every step must reach it).
+    /// Wait (a file: every step must reach it, and its failure fails the run).
     Wait,
-    /// Drop the step for this sink (a live viewer).
+    /// Drop the step for this sink (a live viewer: its failure is a warning).
     Drop,
 }
 
+/// Says a sink's troubles on stderr: the first as a warning, later ones as notes, from the
+/// run's thread and the sink's alike.
+#[derive(Clone)]
+struct Reporter {
+    name: Arc<str>,
+    warned: Arc<AtomicBool>,
+}
+
+impl Reporter {
+    fn say(&self, what: &str) {
+        let kind = if self.warned.swap(true, Ordering::SeqCst) {
+            "note"
+        } else {
+            "warning"
+        };
+        eprintln!("{kind}: {} {what}", self.name);
+    }
+}
+
 pub struct Detached {
-    name: String,
+    reporter: Reporter,
     queue: Option<SyncSender<Message>>,
     finished: Receiver<anyhow::Result<()>>,
     when_full: WhenFull,
     limit: Duration,
     dropped: u64,
+    steps: u64,
 }
 
 impl Detached {
@@ -40,8 +63,13 @@ impl Detached {
         when_full: WhenFull,
         limit: Duration,
     ) -> anyhow::Result<Self> {
+        let reporter = Reporter {
+            name: name.into(),
+            warned: Arc::default(),
+        };
         let (queue, steps) = sync_channel::<Message>(QUEUE);
         let (done, finished) = sync_channel(1);
+        let voice = reporter.clone();
         std::thread::Builder::new()
             .name(format!("sink {name}"))
             .spawn(move || {
@@ -50,32 +78,34 @@ impl Detached {
                     match m {
                         Message::Step(rec, due) if failed.is_none() => {
                             failed = sink.record(&rec, &due).err();
+                            if let (Some(e), WhenFull::Drop) = (&failed, when_full) {
+                                voice.say(&format!(
+                                    "failed ({e:#}); the run goes on without it (the MCAP recording is unaffected)"
+                                ));
+                            }
                         }
                         Message::Step(..) => {}
                         Message::Finish => break,
                     }
                 }
-                let result = match failed {
-                    Some(e) => Err(e),
-                    None => sink.finish(),
+                let result = match (failed, when_full) {
+                    (Some(_), WhenFull::Drop) => Ok(()),
+                    (Some(e), WhenFull::Wait) => Err(e),
+                    (None, _) => sink.finish(),
                 };
                 let _ = done.send(result);
                 // Dropping the sink may block (a viewer that never answers): the thread is
                 // left to it, and the process does not wait for it at exit.
             })?;
         Ok(Detached {
-            name: name.into(),
+            reporter,
             queue: Some(queue),
             finished,
             when_full,
             limit,
             dropped: 0,
+            steps: 0,
         })
-    }
-
-    /// Steps dropped because the sink could not keep up.
-    pub fn dropped(&self) -> u64 {
-        self.dropped
     }
 }
 
@@ -85,14 +115,14 @@ impl Sink for Detached {
             return Ok(());
         };
         let m = Message::Step(Box::new(step.clone()), *due);
+        self.steps += 1;
         let sent = match self.when_full {
             WhenFull::Wait => queue.send(m).map_err(|_| ()),
             WhenFull::Drop => match queue.try_send(m) {
                 Err(TrySendError::Full(_)) => {
                     if self.dropped == 0 {
-                        eprintln!(
-                            "warning: {} is not keeping up; dropping its messages (the MCAP recording is unaffected)",
-                            self.name
+                        self.reporter.say(
+                            "is not keeping up; dropping its messages (the MCAP recording is unaffected)",
                         );
                     }
                     self.dropped += 1;
@@ -123,23 +153,31 @@ impl Sink for Detached {
             }
         }
         if self.dropped > 0 {
-            eprintln!(
-                "warning: {} dropped {} steps it could not keep up with",
-                self.name, self.dropped
-            );
+            self.reporter.say(&format!(
+                "dropped {} of {} steps it could not keep up with",
+                self.dropped, self.steps
+            ));
         }
         let left = deadline.saturating_duration_since(Instant::now());
-        match self.finished.recv_timeout(left) {
+        let ended = match self.finished.recv_timeout(left) {
             Ok(result) => result,
             Err(RecvTimeoutError::Timeout) => {
-                eprintln!(
-                    "warning: {} did not finish within {:.0} s; left behind (the MCAP recording is complete)",
-                    self.name,
+                self.reporter.say(&format!(
+                    "did not finish within {:.0} s; left behind (the MCAP recording is complete)",
                     self.limit.as_secs_f64()
-                );
+                ));
                 Ok(())
             }
             Err(RecvTimeoutError::Disconnected) => Ok(()),
+        };
+        match (ended, self.when_full) {
+            (Err(e), WhenFull::Drop) => {
+                self.reporter.say(&format!(
+                    "did not close cleanly: {e:#} (the MCAP recording is unaffected)"
+                ));
+                Ok(())
+            }
+            (ended, _) => ended,
         }
     }
 }

@@ -89,11 +89,10 @@ impl Views {
     }
 }
 
-/// Streams step records to Rerun. A failing viewer never stops the run: the first error is
-/// reported once on stderr and later steps are dropped for this sink only.
+/// Streams step records to Rerun. Its errors are returned; the run puts a live viewer behind
+/// a `Detached` sink, which turns them into one warning and runs on without it.
 pub struct RerunSink {
     rec: rerun::RecordingStream,
-    broken: bool,
     views: Views,
     /// Every value logged to each time-series entity, for the axis ranges of the final
     /// blueprint.
@@ -139,7 +138,6 @@ impl RerunSink {
         let rec = Self::stream_with_layout(target, case_name, layout(views))?;
         Ok(RerunSink {
             rec,
-            broken: false,
             views,
             series: BTreeMap::new(),
         })
@@ -544,25 +542,14 @@ impl RerunSink {
 
 impl Sink for RerunSink {
     fn record(&mut self, step: &StepRecord, due: &Due) -> anyhow::Result<()> {
-        if self.broken {
-            return Ok(());
-        }
-        if let Err(e) = self.log_step(step, due) {
-            eprintln!("warning: Rerun stream failed ({e:#}); the run goes on without it");
-            self.broken = true;
-        }
-        Ok(())
+        self.log_step(step, due)
     }
 
     fn finish(&mut self) -> anyhow::Result<()> {
-        if !self.broken
-            && let Err(e) = self.send_final_layout()
-        {
-            eprintln!("warning: Rerun layout not sent at the end of the run: {e}");
-        }
-        if let Err(e) = self.rec.flush_with_timeout(Duration::from_secs(5)) {
-            eprintln!("warning: Rerun stream not fully flushed: {e}");
-        }
-        Ok(())
+        self.send_final_layout()
+            .context("sending the final layout")?;
+        self.rec
+            .flush_with_timeout(Duration::from_secs(5))
+            .context("the Rerun stream was not fully flushed")
     }
 }
