@@ -670,9 +670,9 @@ impl Simulation {
                 Err(RecvTimeoutError::Disconnected) => break Ok(Stopped::SolverDone),
             }
         };
-        for s in sinks.iter_mut() {
-            s.finish()?;
-        }
+        // Every sink is closed, whatever another's failure: the first error is the run's.
+        let closed: Vec<_> = sinks.iter_mut().map(|s| s.finish()).collect();
+        closed.into_iter().collect::<anyhow::Result<()>>()?;
         let steps = reached.unwrap_or(solver.first_step);
         match result? {
             Stopped::Interrupted => Ok(RunOutcome::Interrupted { steps }),
