@@ -43,31 +43,47 @@ pub fn bdf2_rate(a: f64, b: f64, h: f64, h1: f64) -> f64 {
     }
 }
 
-/// d2/dt2 of the same quadratic (eq 3.18): (a - b) / h^2 on equal steps.
-pub fn bdf2_accel(a: f64, b: f64, h: f64, h1: f64) -> f64 {
-    if h == h1 {
-        (a - b) / (h * h)
-    } else {
-        2.0 * (a / h - b / h1) / (h + h1)
+/// d2/dt2 at t_n of the cubic through f_n, f_{n-1}, f_{n-2}, f_{n-3} on steps h, h1, h2 of
+/// any size, from the increments `a` = f_n - f_{n-1}, `b`, `c`: (2a - 3b + c) / h^2 on equal
+/// steps. Second order, where the three-point (a - b) / h^2 of eq 3.18 is first (it is the
+/// acceleration at t_{n-1}).
+pub fn backward_accel(a: f64, b: f64, c: f64, h: f64, h1: f64, h2: f64) -> f64 {
+    if h == h1 && h1 == h2 {
+        return (2.0 * a - 3.0 * b + c) / (h * h);
     }
+    // Lagrange weights of the second derivative at 0 on the nodes 0, -h, -h-h1, -h-h1-h2;
+    // they sum to zero, so the values may be taken relative to f_n.
+    let tau = [0.0, -h, -h - h1, -h - h1 - h2];
+    let weight = |i: usize| {
+        let (mut sum, mut prod) = (0.0, 1.0);
+        for (j, &t) in tau.iter().enumerate().filter(|&(j, _)| j != i) {
+            sum += t;
+            prod *= tau[i] - tau[j];
+        }
+        -2.0 * sum / prod
+    };
+    let values = [0.0, -a, -a - b, -a - b - c];
+    (1..4).map(|i| weight(i) * values[i]).sum()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// A quadratic's rate and acceleration are exact across a change of step (ratio 1/10
-    /// and 4), and equal steps give the uniform formulas.
+    /// A quadratic's rate and a cubic's acceleration are exact across a change of step
+    /// (ratio 1/10 and 4), and equal steps give the uniform formulas.
     #[test]
-    fn variable_steps_differentiate_a_quadratic_exactly() {
+    fn variable_steps_differentiate_polynomials_exactly() {
         let f = |t: f64| 0.3 - 1.7 * t + 2.9 * t * t;
-        for (h, h1) in [(0.01, 0.1), (0.4, 0.1), (0.05, 0.05)] {
+        let g = |t: f64| f(t) - 0.8 * t * t * t;
+        for (h, h1, h2) in [(0.01, 0.1, 0.1), (0.4, 0.1, 0.1), (0.05, 0.05, 0.05)] {
             let t = 1.3;
             let (a, b) = (f(t) - f(t - h), f(t - h) - f(t - h - h1));
             let rate = bdf2_rate(a, b, h, h1);
-            let accel = bdf2_accel(a, b, h, h1);
             assert!((rate - (-1.7 + 5.8 * t)).abs() < 1e-11, "{h} {h1}: {rate}");
-            assert!((accel - 5.8).abs() < 1e-9, "{h} {h1}: {accel}");
+            let [t1, t2, t3] = [t - h, t - h - h1, t - h - h1 - h2];
+            let accel = backward_accel(g(t) - g(t1), g(t1) - g(t2), g(t2) - g(t3), h, h1, h2);
+            assert!((accel - (5.8 - 4.8 * t)).abs() < 1e-8, "{h} {h1}: {accel}");
         }
     }
 

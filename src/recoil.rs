@@ -6,7 +6,7 @@
 //! backtracking line search on |F|^2, and a fresh finite-difference Jacobian (full Newton)
 //! whenever Broyden's direction fails to descend.
 
-use crate::clock::{bdf2_accel, bdf2_rate};
+use crate::clock::{backward_accel, bdf2_rate};
 use crate::kinematics::Frame;
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -271,14 +271,17 @@ impl RecoilProblem {
         self.spacing.unwrap_or([self.dt; 2])
     }
 
-    /// The trial frame for the increment `u`: x = x_{k-1} + u, dx/dt = (3u - d1) / 2dt and
-    /// d2x/dt2 = (u - d1) / dt^2, the second-order backward differences of eqs 3.17-3.18
-    /// (on steps of any size, [`crate::clock::bdf2_rate`]).
+    /// The trial frame for the increment `u`: x = x_{k-1} + u, dx/dt = (3u - d1) / 2dt, the
+    /// second-order backward difference of eq 3.17, and d2x/dt2 = (2u - 3d1 + d2) / dt^2,
+    /// second order too: eq 3.18's (u - d1) / dt^2 is the acceleration a step back, and its
+    /// O(dt) error reached the thrust through the recoil (on steps of any size,
+    /// [`crate::clock`]).
     pub fn frame(&self, u: Vector3<f64>) -> TrialFrame {
-        let (dt, h1) = (self.dt, self.spacings()[0]);
+        let (dt, [h1, h2]) = (self.dt, self.spacings());
         let x = self.last + u;
         let rate = u.zip_map(&self.d1, |a, b| bdf2_rate(a, b, dt, h1));
-        let accel = u.zip_map(&self.d1, |a, b| bdf2_accel(a, b, dt, h1));
+        let accel =
+            Vector3::from_fn(|i, _| backward_accel(u[i], self.d1[i], self.d2[i], dt, h1, h2));
         TrialFrame {
             now: Frame {
                 speed: self.speed,
@@ -418,6 +421,45 @@ impl RecoilProblem {
 mod tests {
     use super::*;
     use nalgebra::dvector;
+
+    /// The recoil's time stepping against an exact solution: a forced, damped oscillator
+    /// m x'' + c x' + k x = sin(w t) from rest, solved as a recoil residual step by step.
+    /// The error at t = 8 falls at second order in dt: 0.033, 0.0083, 0.0021 for 100, 200
+    /// and 400 steps (eq 3.18's acceleration, a step late: 0.034, 0.028, 0.017).
+    #[test]
+    fn recoil_steps_a_forced_oscillator_at_second_order() {
+        let (m, c, k, w): (f64, f64, f64, f64) = (1.0, 0.3, 4.0, 1.5);
+        let (zeta, det) = (c / (2.0 * m), (k - m * w * w).powi(2) + (c * w).powi(2));
+        let (a, b) = ((k - m * w * w) / det, -c * w / det);
+        let wd = (k / m - zeta * zeta).sqrt();
+        let (cc, dd) = (-b, (-zeta * b - a * w) / wd);
+        let exact = |t: f64| {
+            a * (w * t).sin()
+                + b * (w * t).cos()
+                + (-zeta * t).exp() * (cc * (wd * t).cos() + dd * (wd * t).sin())
+        };
+        let error = |steps: u32| {
+            let dt = 8.0 / steps as f64;
+            let mut p = RecoilProblem::new(1.0, dt, 1.0, false, 1e-13);
+            for n in 1..=steps {
+                let t = n as f64 * dt;
+                let f = |fr: &TrialFrame, _: Option<&Frame>| Ok::<_, ()>(fr.now);
+                let r = |fr: &Frame| {
+                    let x = (t * w).sin() - k * fr.r - c * fr.r_dot - m * fr.r_ddot;
+                    [0.0, x, -fr.theta]
+                };
+                p.solve(f, r, |_| 1.0).unwrap();
+            }
+            (p.last[1] - exact(8.0)).abs()
+        };
+        let e: Vec<f64> = [100, 200, 400].map(error).to_vec();
+        let ratios = [e[0] / e[1], e[1] / e[2]];
+        assert!(
+            ratios.iter().all(|&r| r > 3.5),
+            "errors {e:?}, ratios {ratios:?}"
+        );
+        assert!(e[2] < 5e-3 * a.hypot(b), "errors {e:?}");
+    }
 
     #[test]
     fn solves_a_nonlinear_pair() {
