@@ -55,7 +55,7 @@ fn no_penetration_and_kelvin_from_recordings_alone() {
     for (case, set, steps) in [
         ("wagner", vec![], 500),
         ("pitch-heave", vec![], 800),
-        ("saithe-2d", vec!["time.periods=2"], 400),
+        ("saithe-2d", vec!["time.periods=2"], 800),
     ] {
         let (pen, kelvin, n) = worst_penetration_and_kelvin(&record(case, dir.path(), &set));
         eprintln!(

@@ -1,7 +1,7 @@
 //! The lattice at large aspect ratio against the 2D panels (Section 4.6.1; spec section 8,
 //! criteria 11, 14 and 15): `waving3d-ar20` (Table 4.1 at AR 20, 60 x 20 rings on the half
 //! span, dt 0.02) against its 2D control, `saithe-2d` at Table 4.1's amplitudes (a tenth of
-//! Table 3.2's) with N 100 and dt 0.01, every quantity per unit span: the 3D loads and M_b
+//! Table 3.2's) with N 100 uniform panels, like the lattice's chord, and dt 0.01, every quantity per unit span: the 3D loads and M_b
 //! are the whole body's over the span 2 l_Y = 20, the 2D ones per unit span.
 
 use super::anchors::Anchor;
@@ -11,10 +11,11 @@ use crate::sim::run_collect;
 
 /// The 3D case and the overrides that make `saithe-2d` its 2D control.
 pub const CASE_3D: &str = "waving3d-ar20";
-pub const CONTROL_2D: [&str; 4] = [
+pub const CONTROL_2D: [&str; 5] = [
     "motion.A=0.005",
     "motion.B=0.012",
     "body.N=100",
+    "body.panelling=uniform",
     "time.steps_per_period=80",
 ];
 
