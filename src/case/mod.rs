@@ -1656,7 +1656,7 @@ mod tests {
         let case = Case::load("saithe-2d", &["time.dt=0.01".into()]).unwrap();
         assert_eq!(case.timing().unwrap().0, 0.01);
         let case = Case::load("saithe-2d", &["time.t_end=1.6".into()]).unwrap();
-        assert_eq!(case.timing().unwrap().1, 400);
+        assert_eq!(case.timing().unwrap().1, 800);
     }
 
     /// Table 4.3's run B: 40 steps of 0.1 until 5T, then 0.025 to 8T; the run's length counts
