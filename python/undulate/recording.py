@@ -23,6 +23,17 @@ def _omitted_when_zero(channel) -> list[str]:
     return listed.split(",") if listed else []
 
 
+def _fields(messages: list[dict]) -> dict:
+    """Every field of a topic's messages, in order of first appearance, with the value a
+    message that lacks it stands for: a field the encoding leaves out while it is zero
+    (`/loads.drag_moment` before the boundary layer starts) is in some messages only."""
+    fields = {}
+    for m in messages:
+        for name, value in m.items():
+            fields.setdefault(name, [] if isinstance(value, list) else 0)
+    return fields
+
+
 def open(path) -> "Recording":
     """Reads the recording at `path` (every message decoded, CRCs checked)."""
     return Recording(path)
@@ -69,9 +80,9 @@ class Recording:
         a 2-D array (message by element), or a list of 1-D arrays when its length varies."""
         messages = self.messages(topic)
         out = {}
-        for name, first in messages[0].items():
-            values = [m[name] for m in messages]
-            if isinstance(first, list):
+        for name, absent in _fields(messages).items():
+            values = [m.get(name, absent) for m in messages]
+            if isinstance(absent, list):
                 rows = [np.asarray(v, dtype=float) for v in values]
                 same = len({len(r) for r in rows}) == 1
                 out[name] = np.stack(rows) if same else rows
@@ -82,9 +93,10 @@ class Recording:
     def dataframe(self, topic: str) -> pd.DataFrame:
         """The scalar fields of `topic`, one row per recorded step (step and t first)."""
         messages = self.messages(topic)
-        names = [k for k, v in messages[0].items() if not isinstance(v, list)]
+        fields = _fields(messages)
+        names = [k for k, v in fields.items() if not isinstance(v, list)]
         names.sort(key=lambda c: (c != "step", c != "t", c))
-        return pd.DataFrame({c: [m[c] for m in messages] for c in names})
+        return pd.DataFrame({c: [m.get(c, fields[c]) for m in messages] for c in names})
 
     def long(self, topic: str, fields=None) -> pd.DataFrame:
         """Array fields of `topic` in long format: one row per element, columns step, t,

@@ -45,13 +45,13 @@ impl FromStr for Selection {
 #[error("{0}")]
 pub struct ExportError(String);
 
-/// The columns of one topic's table, fixed by its first message.
+/// The columns of one topic's table, fixed by the fields its messages hold.
 struct Layout {
     topic: String,
     fields: Vec<String>,
     /// Whether the table is in long format (some selected field is an array).
     long: bool,
-    /// The columns' types (empty), in [`Layout::header`]'s order, from the first message.
+    /// The columns' types (empty), in [`Layout::header`]'s order, from each field's first value.
     columns: Vec<Column>,
 }
 
@@ -350,7 +350,7 @@ pub fn file_name(topic: &str, format: Format) -> String {
 }
 
 /// Checks every selection against the recording (its topics, the fields of each topic's
-/// first message) before anything is written.
+/// messages) before anything is written.
 fn layouts(rec: &Recording, selections: &[Selection]) -> anyhow::Result<Vec<Layout>> {
     let counts = &rec.health().counts;
     for s in selections {
@@ -365,34 +365,26 @@ fn layouts(rec: &Recording, selections: &[Selection]) -> anyhow::Result<Vec<Layo
         }
     }
     let unique: BTreeSet<&str> = selections.iter().map(|s| s.topic.as_str()).collect();
+    // Every field of any message, with its first value: one the encoding leaves out while it
+    // is zero (`/loads.drag_moment` before the boundary layer starts) is in some messages only.
     let mut firsts: BTreeMap<String, Map<String, Value>> = BTreeMap::new();
-    let walked = rec.for_each_message(|topic, _, json| {
-        if unique.contains(topic) && !firsts.contains_key(topic) {
+    rec.for_each_message(|topic, _, json| {
+        if unique.contains(topic) {
             let Value::Object(obj) = json else {
                 anyhow::bail!("a message on {topic} is not a JSON object");
             };
-            firsts.insert(topic.to_string(), obj);
-            if firsts.len() == unique.len() {
-                return Err(AllSeen.into());
+            let seen = firsts.entry(topic.to_string()).or_default();
+            for (k, v) in obj {
+                seen.entry(k).or_insert(v);
             }
         }
         Ok(())
-    });
-    if let Err(e) = walked
-        && e.downcast_ref::<AllSeen>().is_none()
-    {
-        return Err(e);
-    }
+    })?;
     selections
         .iter()
         .map(|s| Layout::new(s, &firsts[&s.topic]))
         .collect()
 }
-
-/// Ends the walk for the first messages early.
-#[derive(Debug, thiserror::Error)]
-#[error("every selected topic seen")]
-struct AllSeen;
 
 /// Writes each table into its output of `outs` (in order) in one walk of the recording;
 /// returns the number of messages written per table.

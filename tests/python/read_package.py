@@ -44,12 +44,18 @@ for name in names:
         ds = rec.dataset(topic)
         topics.setdefault(topic, 0)
         topics[topic] += 1
-        fields = set(messages[0])
+        # Every field of any message: one the encoding leaves out while it is zero is in some
+        # messages only (/loads.drag_moment before the boundary layer starts).
+        absent = {}
+        for m in messages:
+            for k, v in m.items():
+                absent.setdefault(k, [] if isinstance(v, list) else 0)
+        fields = set(absent)
         check(set(ds.variables) == fields, f"{name} {topic}: {sorted(ds.variables)} != {sorted(fields)}")
         for field in fields & set(ds.variables):
             values = ds[field].values
             for i, m in enumerate(messages):
-                want = m[field]
+                want = m.get(field, absent[field])
                 if ds[field].dims == ("t",):
                     got = values[i].item()
                 elif ds[field].ndim == 1:  # a station coordinate, the same every step
