@@ -365,17 +365,27 @@ fn layouts(rec: &Recording, selections: &[Selection]) -> anyhow::Result<Vec<Layo
         }
     }
     let unique: BTreeSet<&str> = selections.iter().map(|s| s.topic.as_str()).collect();
-    // Every field of any message, with its first value: one the encoding leaves out while it
-    // is zero (`/loads.drag_moment` before the boundary layer starts) is in some messages only.
+    // Each topic's first message, and every scalar field of a later one it lacks: a field the
+    // encoding leaves out while it is zero (`/loads.drag_moment` before the boundary layer
+    // starts) is in some messages only. Arrays stay the first message's, one length.
     let mut firsts: BTreeMap<String, Map<String, Value>> = BTreeMap::new();
     rec.for_each_message(|topic, _, json| {
         if unique.contains(topic) {
             let Value::Object(obj) = json else {
                 anyhow::bail!("a message on {topic} is not a JSON object");
             };
-            let seen = firsts.entry(topic.to_string()).or_default();
-            for (k, v) in obj {
-                seen.entry(k).or_insert(v);
+            match firsts.get_mut(topic) {
+                None => {
+                    firsts.insert(topic.to_string(), obj);
+                }
+                Some(seen) => {
+                    for (k, v) in obj
+                        .into_iter()
+                        .filter(|(_, v)| !v.is_array() && !v.is_object())
+                    {
+                        seen.entry(k).or_insert(v);
+                    }
+                }
             }
         }
         Ok(())
