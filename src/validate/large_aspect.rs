@@ -1,8 +1,9 @@
 //! The lattice at large aspect ratio against the 2D panels (Section 4.6.1; spec section 8,
 //! criteria 11, 14 and 15): `waving3d-ar20` (Table 4.1 at AR 20, 60 x 20 rings on the half
 //! span, dt 0.02) against its 2D control, `saithe-2d` at Table 4.1's amplitudes (a tenth of
-//! Table 3.2's) with N 100 uniform panels, like the lattice's chord, and dt 0.01, every quantity per unit span: the 3D loads and M_b
-//! are the whole body's over the span 2 l_Y = 20, the 2D ones per unit span.
+//! Table 3.2's) with N 100 uniform panels, like the lattice's chord, and dt 0.01, every
+//! quantity per unit span: the 3D loads and M_b are the whole body's over the span
+//! 2 l_Y = 20, the 2D ones per unit span.
 
 use super::anchors::Anchor;
 use crate::case::Case;
