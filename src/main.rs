@@ -934,10 +934,13 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
     if !case.is_steady() {
         let (thrust, by_impulse) = (sum.mean_thrust, sum.mean_thrust_impulse);
         say!(
-            "forces two ways over {over}: mean thrust {thrust:.6} from the pressure jump and suction, {by_impulse:.6} from the fluid impulse ({:.2}% apart); mean power {:.6}, Froude efficiency thrust U / power = {:.4}",
+            "forces two ways over {over}: mean thrust {thrust:.6} from the pressure jump and suction, {by_impulse:.6} from the fluid impulse ({:.2}% apart); mean power {:.6}, {}",
             100.0 * (thrust - by_impulse).abs() / thrust.abs().max(by_impulse.abs()),
             sum.mean_power,
-            sum.efficiency,
+            sum.efficiency.map_or(
+                "no Froude efficiency (the body does no work on the fluid)".to_string(),
+                |e| format!("Froude efficiency thrust U / power = {e:.4}")
+            ),
         );
     }
     if sum.recoil_steps > 0 {

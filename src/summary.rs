@@ -126,8 +126,9 @@ pub struct Summary {
     /// Mean thrust from the fluid impulse.
     pub mean_thrust_impulse: f64,
     pub mean_power: f64,
-    /// Froude efficiency: mean thrust times U over mean power.
-    pub efficiency: f64,
+    /// Froude efficiency: mean thrust times U over mean power, when the body does work on
+    /// the fluid ([`froude_efficiency`]).
+    pub efficiency: Option<f64>,
     /// Half the peak-to-peak of R_Z and Theta over the window.
     pub recoil_amplitude: f64,
     pub theta_amplitude: f64,
@@ -150,6 +151,17 @@ pub struct Summary {
     pub swim_speed: Option<f64>,
     /// The last step's swimming figures (free swimming).
     pub swim_last: Option<SwimFigures>,
+}
+
+/// The mean power below which, against the mean thrust times U, the body does no work on
+/// the fluid worth the name: an efficiency above 1e6 in size is the rounding of a power that
+/// is zero (a plate translating at a fixed incidence) or not work done at all.
+const POWER_FLOOR: f64 = 1e-6;
+
+/// The Froude efficiency `thrust` U / `power` (Section 2.6), or None when the body does no
+/// work on the fluid: the mean power not above [`POWER_FLOOR`] |thrust| U.
+pub fn froude_efficiency(thrust: f64, speed: f64, power: f64) -> Option<f64> {
+    (power > POWER_FLOOR * (thrust * speed).abs()).then(|| thrust * speed / power)
 }
 
 /// The steps of one period of `case` (None when the motion is not periodic or the run is
@@ -200,7 +212,7 @@ pub fn summarise(case: &Case, dt: f64, history: &[StepFigures]) -> Summary {
         mean_thrust_impulse: mean(|h| h.thrust_impulse),
         mean_power: power,
         // A free run's speed is its own: the self-propelled speed over the window.
-        efficiency: thrust * swim_speed.unwrap_or(case.speed()) / power,
+        efficiency: froude_efficiency(thrust, swim_speed.unwrap_or(case.speed()), power),
         recoil_amplitude: range(|h| h.r_z),
         theta_amplitude: range(|h| h.theta),
         recoil_steps: solves.len(),
@@ -283,4 +295,21 @@ pub fn from_recording(path: &Path) -> anyhow::Result<(Case, Summary)> {
         .collect();
     let summary = summarise(&case, dt, &history);
     Ok((case, summary))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::froude_efficiency;
+
+    /// A swimming body's efficiency is thrust U over power; a plate translating at a fixed
+    /// incidence does no work (its power is the rounding of zero), and a body the fluid works
+    /// on has no Froude efficiency either.
+    #[test]
+    fn efficiency_only_where_the_body_does_work() {
+        assert_eq!(froude_efficiency(0.004, 3.0, 0.04), Some(0.3));
+        assert_eq!(froude_efficiency(-0.001, 3.0, 0.04), Some(-0.075));
+        assert_eq!(froude_efficiency(-0.0036, 1.0, -2e-19), None);
+        assert_eq!(froude_efficiency(-0.0036, 1.0, 3e-19), None);
+        assert_eq!(froude_efficiency(0.004, 3.0, -0.01), None);
+    }
 }

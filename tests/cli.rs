@@ -35,6 +35,13 @@ fn run_writes_a_recording_that_reads_back() {
         summary.contains("25 steps") && summary.contains("mean C_T"),
         "{summary}"
     );
+    // The plate translates at a fixed incidence: it does no work, so no efficiency (it
+    // printed "inf", thrust over the rounding of a zero power).
+    assert!(
+        summary.contains("no Froude efficiency (the body does no work on the fluid)")
+            && !summary.contains("inf"),
+        "{summary}"
+    );
 
     // What the solver reports for the same case, in process.
     let case = Case::load("wagner", &["time.t_end=0.5".into()]).unwrap();

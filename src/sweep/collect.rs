@@ -16,7 +16,7 @@ pub const FIGURES: &[(&str, Figure)] = &[
     ("mean_thrust_impulse", |s| Some(s.mean_thrust_impulse)),
     ("mean_ct", |s| Some(s.mean_ct)),
     ("mean_power", |s| Some(s.mean_power)),
-    ("efficiency", |s| Some(s.efficiency)),
+    ("efficiency", |s| s.efficiency),
     ("recoil_amplitude", |s| Some(s.recoil_amplitude)),
     ("theta_amplitude", |s| Some(s.theta_amplitude)),
     ("self_propelled_speed", |s| s.swim_speed),
