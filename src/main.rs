@@ -89,9 +89,10 @@ enum Command {
         /// picks a free one [default: 127.0.0.1:8765].
         #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
         foxglove: Option<std::net::SocketAddr>,
-        /// Encoding of the data topics' messages in the MCAP recording.
-        #[arg(long, value_enum, default_value_t)]
-        encoding: Encoding,
+        /// Encoding of the data topics' messages in the MCAP recording [default: the
+        /// checkpointed run's].
+        #[arg(long, value_enum)]
+        encoding: Option<Encoding>,
         #[command(flatten)]
         rerun: RerunArgs,
     },
@@ -475,7 +476,7 @@ fn dispatch(command: Command) -> anyhow::Result<ExitCode> {
                 no_mcap,
                 checkpoint_every,
                 foxglove,
-                encoding,
+                encoding: encoding.or(cp.encoding).unwrap_or_default(),
                 inputs: vec![checkpoint],
             };
             run(sim, &opts, &rerun)
@@ -886,6 +887,7 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
         opts.checkpoint_every.map(|every| Checkpoints {
             every,
             path: checkpoint.clone(),
+            encoding: (!opts.no_mcap).then_some(opts.encoding),
         }),
         &stop,
     );

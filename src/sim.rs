@@ -17,6 +17,7 @@ use crate::free_swimming::{SwimLog, forward_velocity};
 use crate::kinematics::Frame;
 use crate::recoil::{RecoilError, RecoilProblem, Solved, StepFailure, TrialFrame};
 use crate::record::Due;
+use crate::record::topics::Encoding;
 use crate::record::{Body as BodyMsg, Loads, Recoil, Schedule, Sink, StepRecord, messages};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -517,7 +518,8 @@ pub struct Simulation {
     runner: Box<dyn Stepper + Send>,
 }
 
-/// A checkpoint: the resolved case and the whole state after `step`.
+/// A checkpoint: the resolved case, the whole state after `step`, and the encoding of the
+/// recording the run was writing (a resumed run writes the same unless told otherwise).
 #[derive(Serialize, Deserialize)]
 pub struct Checkpoint {
     pub program: String,
@@ -525,6 +527,8 @@ pub struct Checkpoint {
     pub case: String,
     pub step: u64,
     pub state: serde_json::Value,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoding: Option<Encoding>,
 }
 
 impl Simulation {
@@ -576,22 +580,27 @@ impl Simulation {
         Ok(rec)
     }
 
-    /// The whole state after the last step.
-    pub fn checkpoint(&self) -> anyhow::Result<Checkpoint> {
+    /// The whole state after the last step, of a run recording in `encoding`.
+    pub fn checkpoint(&self, encoding: Option<Encoding>) -> anyhow::Result<Checkpoint> {
         Ok(Checkpoint {
             program: "undulate".into(),
             version: env!("CARGO_PKG_VERSION").into(),
             case: self.case.to_toml(),
             step: self.step(),
             state: self.runner.save()?,
+            encoding,
         })
     }
 
     /// Writes a checkpoint atomically: a temporary file beside `path`, then a rename.
-    pub fn write_checkpoint(&self, path: &std::path::Path) -> anyhow::Result<()> {
+    pub fn write_checkpoint(
+        &self,
+        path: &std::path::Path,
+        encoding: Option<Encoding>,
+    ) -> anyhow::Result<()> {
         use anyhow::Context;
         let tmp = path.with_extension("checkpoint.tmp");
-        let data = serde_json::to_vec(&self.checkpoint()?)?;
+        let data = serde_json::to_vec(&self.checkpoint(encoding)?)?;
         std::fs::write(&tmp, data).with_context(|| format!("writing {}", tmp.display()))?;
         std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))?;
         Ok(())
@@ -724,7 +733,7 @@ impl Simulation {
                         if held.recv().is_err() {
                             return;
                         }
-                        if let Err(e) = self.write_checkpoint(&c.path) {
+                        if let Err(e) = self.write_checkpoint(&c.path, c.encoding) {
                             let _ = send.send(FromSolver::Failed(e));
                             return;
                         }
@@ -738,11 +747,13 @@ impl Simulation {
 /// How often a run looks at its stop flag while a step is being computed.
 pub const STOP_POLL: Duration = Duration::from_millis(50);
 
-/// Checkpoints of a run: every `every` steps, to `path` (replaced atomically).
+/// Checkpoints of a run: every `every` steps, to `path` (replaced atomically), of a run
+/// recording in `encoding`.
 #[derive(Clone, Debug)]
 pub struct Checkpoints {
     pub every: u64,
     pub path: PathBuf,
+    pub encoding: Option<Encoding>,
 }
 
 /// What the solver's thread sends: a step (with a channel to say when the sinks hold it, if

@@ -210,6 +210,63 @@ fn messages_from(path: &Path, from_step: u64) -> Vec<(String, Vec<u8>)> {
     out
 }
 
+/// The message encodings of a recording's data channels.
+fn data_encodings(path: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    Recording::open(path)
+        .unwrap()
+        .for_each(|item| {
+            if let Item::Channel(c) = item
+                && TOPICS.iter().any(|t| t.topic == c.topic)
+            {
+                out.push(c.message_encoding.clone());
+            }
+            Ok(())
+        })
+        .unwrap();
+    out
+}
+
+/// A resumed run records in the encoding of the run it continues (it fell back to the
+/// default, protobuf, when `resume` was not given `--encoding` again); `--encoding` on
+/// `resume` still chooses.
+#[test]
+fn resume_keeps_the_runs_encoding() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("first.mcap");
+    let path = |p: &Path| p.to_str().unwrap().to_string();
+    let o = undulate(&[
+        "run",
+        "wagner",
+        "--set",
+        "time.t_end=0.5",
+        "--encoding",
+        "json",
+        "--checkpoint-every",
+        "10",
+        "--out",
+        &path(&first),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let checkpoint = path(&first.with_extension("checkpoint"));
+    for (given, expected) in [(None, "json"), (Some("protobuf"), "protobuf")] {
+        let out = dir.path().join(format!("resumed-{expected}.mcap"));
+        let mut args = vec!["resume".to_string(), checkpoint.clone(), "--out".into()];
+        args.push(path(&out));
+        if let Some(e) = given {
+            args.extend(["--encoding".to_string(), e.to_string()]);
+        }
+        let o = undulate(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let encodings = data_encodings(&out);
+        assert!(!encodings.is_empty());
+        assert!(
+            encodings.iter().all(|e| e == expected),
+            "--encoding {given:?}: {encodings:?}"
+        );
+    }
+}
+
 /// A run killed with SIGKILL and resumed from its last checkpoint writes, from that step on,
 /// the same bytes as a run that was never interrupted (roll-up, full recoil, boundary layer).
 #[test]

@@ -195,7 +195,8 @@ pub fn schema_text<T: JsonSchema>() -> String {
 /// How the data topics' messages are written: protobuf with FileDescriptorSets (the default:
 /// half JSON's bytes, a seventh of its writer CPU, decoded three times faster), or JSON with
 /// JSON Schemas (`--encoding json`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Encoding {
     Json,
     #[default]
