@@ -2,8 +2,8 @@
 
 use undulate::validate::Anchor;
 use undulate::validate::anchors::{
-    chopra_large, garrick, lunate_small, pitch_heave, pitch_heave_pressure, steady_plate, wagner,
-    wagner_history, wu,
+    chopra_large, first_shed_vortex, garrick, lunate_small, pitch_heave, pitch_heave_pressure,
+    steady_plate, wagner, wagner_history, wu,
 };
 use undulate::validate::viscous::{blasius, full_recoil_and_beam, oscillating_stream_anchors};
 
@@ -26,6 +26,13 @@ fn check(anchors: &[Anchor]) {
 fn steady_plate_circulation_distribution_and_suction() {
     check(&steady_plate(20));
     check(&steady_plate(80));
+}
+
+/// The body answers the vortex it sheds as the continuous plate does (1.8% off at N = 40
+/// with the vortex where k alone puts it; a test that fails without the edge offset).
+#[test]
+fn first_shed_vortex_against_the_continuous_plate() {
+    check(&[first_shed_vortex(40), first_shed_vortex(80)]);
 }
 
 #[test]

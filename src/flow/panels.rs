@@ -8,11 +8,13 @@
 //! d/dt of the potential jump at its midpoint, S_j - Gamma_j / 4, acting there, and its
 //! convective load acts at the vortex point along the midline's normal there; and the shed
 //! vortex, solved for a fraction k back along the trailing-edge path, is kept at half the
-//! step, the centroid of the sheet it stands for.
+//! step, the centroid of the sheet it stands for. On cosine panels the shed vortex also
+//! stands [`COSINE_EDGE_OFFSET`] trailing panels nearer the edge in the solve, where the
+//! discrete body's edge effectively is.
 
 use super::kernel::Kernel;
 use super::loads::{pressure_jump, side_velocities, suction_force, tangential_slip};
-use super::panel2d::{FactoredInfluence, Strengths};
+use super::panel2d::{FactoredInfluence, Panelling, Strengths};
 use super::wake::Wake;
 use super::{FlowModel, Impulse, LayerStrip, RateHistory, Trial, Truncated, WakeState, all_finite};
 use crate::Vec2;
@@ -40,6 +42,16 @@ fn midpoint_potential_jump(gamma: &[f64]) -> Vec<f64> {
 /// path: the centroid of the sheet it lumps.
 const KEPT: f64 = 0.5;
 
+/// On cosine panels the lumped-vortex body answers a vortex a distance d behind its trailing
+/// edge as the continuous plate answers one at d + 0.117 Δl_TE (Δl_TE the trailing panel's
+/// length; 0.113-0.121 for d from a quarter to 30 trailing panels, N 40 to 160): its edge
+/// stands that far inside (issue 16's note). So the vortex shed each step stands that much
+/// nearer the edge in the solve, and the body answers it as the continuous plate would: the
+/// first step of an impulsive start then gives Gamma = pi U l alpha sqrt(d / (l + d)) to 1e-4
+/// at N = 40 (1.8% without). Uniform panels have no fixed offset (0.09 to 0.003 Δl as d grows
+/// from 0.1 to 12 Δl) and keep the vortex where k puts it.
+const COSINE_EDGE_OFFSET: f64 = 0.117;
+
 /// Wake options of the case (Section 2.7).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct WakeOptions {
@@ -49,6 +61,10 @@ struct WakeOptions {
     rollup: bool,
     d_a: Option<f64>,
     d_t: Option<f64>,
+    /// How much nearer the trailing edge the shed vortex stands in the solve, in trailing
+    /// panels ([`COSINE_EDGE_OFFSET`]; 0 for uniform panels and for checkpoints older than it).
+    #[serde(default)]
+    edge_offset: f64,
 }
 
 /// The panel method and its state between steps: the free wake, the running-sum history and
@@ -109,6 +125,19 @@ impl PanelModel {
         w
     }
 
+    /// Where the shed vortex stands in the solve: `at`, the trailing-edge path's point k back,
+    /// moved [`COSINE_EDGE_OFFSET`] trailing panels nearer the edge (at most half way).
+    fn solve_position(&self, at: Vec2, geom: &BodyGeometry) -> Vec2 {
+        let offset = self.wake_options.edge_offset;
+        if offset == 0.0 {
+            return at;
+        }
+        let n = geom.n();
+        let (edge, r) = (geom.nodes[n], at - geom.nodes[n]);
+        let scale = 1.0 - offset * geom.dl[n - 1] / r.norm();
+        edge + r * scale.max(0.5)
+    }
+
     pub fn new(case: &Case, dt: f64) -> Self {
         PanelModel {
             kernel: case.kernel(),
@@ -121,6 +150,10 @@ impl PanelModel {
                 rollup: case.wake.rollup,
                 d_a: case.wake.d_a,
                 d_t: case.wake.d_t,
+                edge_offset: match case.body.panelling {
+                    Panelling::Cosine => COSINE_EDGE_OFFSET,
+                    Panelling::Uniform => 0.0,
+                },
             },
             wake: Wake::default(),
             bound_total: 0.0,
@@ -172,7 +205,8 @@ impl FlowModel for PanelModel {
             )
         } else {
             let shed_frame = frame.before(self.wake_options.k);
-            let shed_at = shed_frame.apply(step.t_shed, step.shed_edge).pos;
+            let shed_at =
+                self.solve_position(shed_frame.apply(step.t_shed, step.shed_edge).pos, &geom);
             let kept_at = frame.before(KEPT).apply(step.t_kept, step.kept_edge).pos;
             let s =
                 influence.solve_unsteady(&geom, &self.kernel, &wake_vel, shed_at, self.bound_total);

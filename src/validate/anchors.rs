@@ -172,6 +172,34 @@ pub fn wagner_history(n: usize, dt: Option<f64>) -> (Vec<f64>, Vec<f64>) {
     )
 }
 
+/// The first step of an impulsive start at a small incidence (`wagner`, alpha = 0.001 rad,
+/// dt = 0.02): the bound circulation against the continuous plate's with a point vortex of
+/// the opposite circulation a distance d = k U dt behind its edge on the chord line,
+/// Gamma = pi U l alpha sqrt(d / (l + d)) (the quasi-steady pi U l alpha times
+/// 1 / (1 + R(d)), R(d) = sqrt((l + d) / d) - 1 the bound circulation a unit vortex at d
+/// induces). It checks where the solve puts the shed vortex on cosine panels.
+pub fn first_shed_vortex(n: usize) -> Anchor {
+    let set = [
+        format!("body.N={n}"),
+        "motion.alpha=0.001".into(),
+        "time.dt=0.02".into(),
+        "time.t_end=0.02".into(),
+    ];
+    let case = load("wagner", &set);
+    let (alpha, u) = alpha_and_speed(&case);
+    let (l, d) = (case.body.l, case.wake.k * u * 0.02);
+    let exact = PI * u * l * alpha.sin() * (d / (l + d)).sqrt();
+    let recs = run(&case);
+    Anchor::relative(
+        format!(
+            "impulsive start N={n}, first step: bound circulation against a point vortex k U dt behind a plate"
+        ),
+        exact,
+        recs[0].loads.gamma.iter().sum(),
+        1e-3,
+    )
+}
+
 /// Linear interpolation of a sampled history.
 fn interp(t: &[f64], y: &[f64], at: f64) -> f64 {
     let i = t.partition_point(|&x| x < at).clamp(1, t.len() - 1);
@@ -777,17 +805,20 @@ pub fn theodorsen_table() -> Vec<Anchor> {
 }
 
 /// The resolution of the Garrick anchor on `pitch-heave`: twice the case's in panels and
-/// steps. The pressure thrust converges at first order from above, +4.6% at the case's N = 40
-/// and +2.1% here, its extrapolated limit within 1% (issue 16's note).
+/// steps. The pressure thrust converges at first order from above: +1.3% here (+2.1% before
+/// the shed vortex stood nearer the edge on cosine panels; issue 16's note).
 pub const PITCH_HEAVE_GARRICK: [&str; 2] = ["body.N=80", "time.steps_per_period=320"];
 
 /// A named group of anchors and the function that computes them.
 type Group = (&'static str, fn() -> Vec<Anchor>);
 
 /// The anchor groups of `undulate validate`, in table order.
-const GROUPS: [Group; 21] = [
+const GROUPS: [Group; 22] = [
     ("Theodorsen", theodorsen_table),
     ("steady plate", || steady_plate(40)),
+    ("first shed vortex", || {
+        vec![first_shed_vortex(40), first_shed_vortex(80)]
+    }),
     ("Wagner", || wagner(50, None)),
     ("pitch-heave", || pitch_heave(40)),
     ("pitch-heave pressure", || pitch_heave_pressure(160, 640)),
