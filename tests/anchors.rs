@@ -71,11 +71,13 @@ fn heaving_plate_mean_thrust() {
 
 /// Convergence in panels. Wagner: at a fixed dt = 0.02 the solution converges as N = 10, 20,
 /// 40, 80, 160 (the changes between successive N shrink); along dt = l/(N U) (eq 2.93) the
-/// error against Wagner is below 5e-4 from N = 20 on, where it stops falling: with the shed
-/// vortex kept at half the step (issue 16) it is 2.5e-4 to 3.6e-4 for N = 20 to 160, the
-/// four-digit table and the finite incidence's own departure from linear theory, where the
-/// thesis' shedding fell from 2e-3. Pitch-heave: the lift amplitude error falls for N = 10,
-/// 20, 40, 80; the pressure error for N = 40, 80, 160 with T/dt = 4N.
+/// error against Wagner converges at first order, more than halving per doubling of N, to
+/// below 5e-4 at N = 160 (3.5e-3, 1.6e-3, 7.3e-4, 3.3e-4 for N = 20 to 160). It was 2.5e-4 to
+/// 3.6e-4 at every N before the shed vortex stood nearer the edge on cosine panels (issue
+/// 16): the body's weak answer to it, -0.58 / N along this line, cancelled the shedding's own
+/// first-order error in dt, and the test asserted that cancellation. Pitch-heave: the lift
+/// amplitude error falls for N = 10, 20, 40, 80; the pressure error for N = 40, 80, 160 with
+/// T/dt = 4N.
 #[test]
 fn convergence_in_panels() {
     let at_s2 = |n, dt| {
@@ -112,7 +114,7 @@ fn convergence_in_panels() {
         .collect();
     println!("pitch-heave dp error, (N, T/dt) = (40, 160), (80, 320), (160, 640): {dp_err:.4?}");
     assert!(
-        w.iter().all(|&e| e < 5e-4),
+        w.windows(2).all(|p| p[1] < p[0] / 1.8) && w[w.len() - 1] < 5e-4,
         "Wagner error along dt = l/NU: {w:?}"
     );
     for e in [&changes, &lift, &dp_err] {
