@@ -157,10 +157,10 @@ fn garrick_thrust_power_and_efficiency() {
 
 /// The momentum check (issue 16): on the built-in swimming cases at their defaults the mean
 /// thrust from the pressure jump and suction is within 2% of the fluid impulse's, and the
-/// moment (skin friction out) within 2% rms of the angular impulse's: 0.44% on saithe-2d and
-/// 1.6% on eel-recoil, 36% and 47% before the amalgamation's angular impulse was counted. Left out:
-/// `pitch-heave` with a rolling-up wake, 2.1% apart at its default N = 40 (1.2% at N = 80);
-/// its `undulate validate` row shows it.
+/// moment (skin friction out) within 2% rms of the angular impulse's: 0.16% on saithe-2d and
+/// 1.6% on eel-recoil, 36% and 47% before the amalgamation's angular impulse was counted. Left
+/// out: `pitch-heave` with a rolling-up wake, 2.3% apart at its default N = 40, T/dt = 160
+/// (1.3% at T/dt = 320); its `undulate validate` row shows it.
 #[test]
 fn pressure_thrust_agrees_with_the_fluid_impulse() {
     use undulate::validate::anchors::{MOMENTUM_CASES, momentum_check};

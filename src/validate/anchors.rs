@@ -179,15 +179,16 @@ pub fn wagner_history(n: usize, dt: Option<f64>) -> (Vec<f64>, Vec<f64>) {
 /// 1 / (1 + R(d)), R(d) = sqrt((l + d) / d) - 1 the bound circulation a unit vortex at d
 /// induces). It checks where the solve puts the shed vortex on cosine panels.
 pub fn first_shed_vortex(n: usize) -> Anchor {
+    const DT: f64 = 0.02;
     let set = [
         format!("body.N={n}"),
         "motion.alpha=0.001".into(),
-        "time.dt=0.02".into(),
-        "time.t_end=0.02".into(),
+        format!("time.dt={DT}"),
+        format!("time.t_end={DT}"),
     ];
     let case = load("wagner", &set);
     let (alpha, u) = alpha_and_speed(&case);
-    let (l, d) = (case.body.l, case.wake.k * u * 0.02);
+    let (l, d) = (case.body.l, case.wake.k * u * DT);
     let exact = PI * u * l * alpha.sin() * (d / (l + d)).sqrt();
     let recs = run(&case);
     Anchor::relative(
