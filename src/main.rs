@@ -944,6 +944,21 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
                 |e| format!("Froude efficiency thrust U / power = {e:.4}")
             ),
         );
+        if let Some(previous) = sum.previous_thrust {
+            let change = undulate::summary::relative_change(thrust, previous);
+            let verdict = if change.abs() > undulate::summary::PERIODIC_CHANGE {
+                format!(
+                    "not yet periodic: the mean still moves by more than {}% a period; run more periods",
+                    100.0 * undulate::summary::PERIODIC_CHANGE
+                )
+            } else {
+                "periodic to that".to_string()
+            };
+            say!(
+                "periodicity: mean thrust {previous:.6} over the period before the last, {:+.2}% to the last ({verdict})",
+                100.0 * change,
+            );
+        }
     }
     if sum.recoil_steps > 0 {
         say!(

@@ -125,6 +125,9 @@ pub struct Summary {
     pub mean_thrust: f64,
     /// Mean thrust from the fluid impulse.
     pub mean_thrust_impulse: f64,
+    /// Mean thrust from the pressure jump and suction over the period before the last, when
+    /// the run has two: how far the last period's mean is from a periodic state.
+    pub previous_thrust: Option<f64>,
     pub mean_power: f64,
     /// Froude efficiency: mean thrust times U over mean power, when the body does work on
     /// the fluid ([`froude_efficiency`]).
@@ -164,6 +167,18 @@ pub fn froude_efficiency(thrust: f64, speed: f64, power: f64) -> Option<f64> {
     (power > POWER_FLOOR * (thrust * speed).abs()).then(|| thrust * speed / power)
 }
 
+/// The change of the mean thrust from the period before, as a fraction of the last period's,
+/// above which the summary says the run is not yet periodic. A transient decaying by a factor
+/// r a period leaves the last mean r / (1 - r) times its last change from the limit: 2% for
+/// this change and saithe-2d's yaw transient (r = 0.8, issue 16's note). Below it the change
+/// is within the scatter of one period's mean over a rolled-up wake (0.01-0.4% on saithe-2d).
+pub const PERIODIC_CHANGE: f64 = 0.005;
+
+/// The relative change of `last` from `previous`.
+pub fn relative_change(last: f64, previous: f64) -> f64 {
+    (last - previous) / last.abs().max(previous.abs())
+}
+
 /// The steps of one period of `case` (None when the motion is not periodic or the run is
 /// shorter than a period).
 pub fn period_steps(case: &Case, dt: f64, steps: usize) -> Option<usize> {
@@ -197,6 +212,10 @@ pub fn summarise(case: &Case, dt: f64, history: &[StepFigures]) -> Summary {
     let drags: Vec<DragFigures> = window.iter().filter_map(|h| h.drag).collect();
     let beams: Vec<BeamFigures> = window.iter().filter_map(|h| h.beam).collect();
     let (thrust, power) = (mean(|h| h.thrust), mean(|h| h.power));
+    let previous_thrust = per.filter(|&n| 2 * n <= history.len()).map(|n| {
+        let before = &history[history.len() - 2 * n..history.len() - n];
+        mean_of(&before.iter().map(|h| h.thrust).collect::<Vec<_>>())
+    });
     let swim_speed = some_mean(
         window
             .iter()
@@ -210,6 +229,7 @@ pub fn summarise(case: &Case, dt: f64, history: &[StepFigures]) -> Summary {
         mean_ct: mean(|h| h.ct),
         mean_thrust: thrust,
         mean_thrust_impulse: mean(|h| h.thrust_impulse),
+        previous_thrust,
         mean_power: power,
         // A free run's speed is its own: the self-propelled speed over the window.
         efficiency: froude_efficiency(thrust, swim_speed.unwrap_or(case.speed()), power),
@@ -299,7 +319,44 @@ pub fn from_recording(path: &Path) -> anyhow::Result<(Case, Summary)> {
 
 #[cfg(test)]
 mod tests {
-    use super::froude_efficiency;
+    use super::*;
+
+    fn step(thrust: f64) -> StepFigures {
+        StepFigures {
+            cl: 0.0,
+            ct: 0.0,
+            thrust,
+            thrust_impulse: thrust,
+            power: 1.0,
+            r_x: 0.0,
+            r_z: 0.0,
+            theta: 0.0,
+            solves: None,
+            drag: None,
+            beam: None,
+            swim: None,
+        }
+    }
+
+    /// The period before the last is the one the periodicity figure compares with: a thrust
+    /// of 1 + 0.1 * 0.8^p in period p (0.8 the decay of saithe-2d's yaw transient).
+    #[test]
+    fn previous_period_mean_is_the_period_before_the_last() {
+        let case = Case::load("heave-garrick", &[]).unwrap();
+        let (dt, _) = case.timing().unwrap();
+        let per = period_steps(&case, dt, usize::MAX).unwrap();
+        let at = |p: usize| 1.0 + 0.1 * 0.8f64.powi(p as i32);
+        let history: Vec<StepFigures> = (0..3 * per).map(|i| step(at(i / per))).collect();
+        let sum = summarise(&case, dt, &history);
+        let previous = sum.previous_thrust.unwrap();
+        assert!((sum.mean_thrust - at(2)).abs() < 1e-13);
+        assert!((previous - at(1)).abs() < 1e-13);
+        let change = relative_change(sum.mean_thrust, previous);
+        assert!((change + 0.016 / at(1)).abs() < 1e-12);
+        // Shorter than two periods: no figure.
+        let short = summarise(&case, dt, &history[..per + per / 2]);
+        assert_eq!(short.previous_thrust, None);
+    }
 
     /// A swimming body's efficiency is thrust U over power; a plate translating at a fixed
     /// incidence does no work (its power is the rounding of zero), and a body the fluid works

@@ -14,6 +14,7 @@ pub const FIGURES: &[(&str, Figure)] = &[
     ("steps", |s| Some(s.steps as f64)),
     ("mean_thrust", |s| Some(s.mean_thrust)),
     ("mean_thrust_impulse", |s| Some(s.mean_thrust_impulse)),
+    ("previous_thrust", |s| s.previous_thrust),
     ("mean_ct", |s| Some(s.mean_ct)),
     ("mean_power", |s| Some(s.mean_power)),
     ("efficiency", |s| s.efficiency),
