@@ -127,6 +127,7 @@ fn a_local_sweep_gives_a_table_of_every_run() {
     assert_eq!(table[5]["run"], "0005-A=0.006-omega=14.0-U0=1.3");
     let figures = [
         "mean_thrust",
+        "previous_thrust",
         "mean_power",
         "efficiency",
         "recoil_amplitude",
