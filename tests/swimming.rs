@@ -121,13 +121,25 @@ fn envelope(recs: &[StepRecord]) -> Vec<f64> {
         .collect()
 }
 
-/// Section 3.5: with recoil the thrust history repeats to 1% between periods 6 and 7.
+/// Section 3.5: with recoil the thrust history repeats to 1% between periods 6 and 7, and
+/// its mean over period 7 is within the summary's periodicity bound (0.5%) of period 6's:
+/// 0.25% with the recoil switched on at t_r = T, 1.5% at the thesis' 1.25T, whose switch-on
+/// leaves a mean yaw that decays by 0.8 a period (issue 16's note).
 #[test]
 fn saithe_recoil_thrust_is_periodic() {
     let (case, recs) = run("saithe-2d", &[]);
     let per = steps_per_period(&case);
     let thrust: Vec<f64> = recs.iter().map(|r| r.loads.thrust).collect();
     let (p6, p7) = (&thrust[5 * per..6 * per], &thrust[6 * per..7 * per]);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let change = undulate::summary::relative_change(mean(p7), mean(p6));
+    println!(
+        "mean thrust, period 6 to 7: {:.6} to {:.6} ({:+.2}%)",
+        mean(p6),
+        mean(p7),
+        100.0 * change
+    );
+    assert!(change.abs() < undulate::summary::PERIODIC_CHANGE);
     let peak = p7.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let diff = p6
         .iter()
