@@ -944,9 +944,9 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
                 |e| format!("Froude efficiency thrust U / power = {e:.4}")
             ),
         );
-        if let Some(previous) = sum.previous_thrust {
-            let change = undulate::summary::relative_change(thrust, previous);
-            let verdict = if change.abs() > undulate::summary::PERIODIC_CHANGE {
+        if let (Some(previous), Some((change, periodic))) = (sum.previous_thrust, sum.periodicity())
+        {
+            let verdict = if !periodic {
                 format!(
                     "not yet periodic: the mean still moves by more than {}% a period; run more periods",
                     100.0 * undulate::summary::PERIODIC_CHANGE

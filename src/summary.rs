@@ -179,6 +179,15 @@ pub fn relative_change(last: f64, previous: f64) -> f64 {
     (last - previous) / last.abs().max(previous.abs())
 }
 
+impl Summary {
+    /// The mean thrust's change from the period before the last to the last, relative, and
+    /// whether that is within [`PERIODIC_CHANGE`] (None with fewer than two periods).
+    pub fn periodicity(&self) -> Option<(f64, bool)> {
+        let change = relative_change(self.mean_thrust, self.previous_thrust?);
+        Some((change, change.abs() <= PERIODIC_CHANGE))
+    }
+}
+
 /// The steps of one period of `case` (None when the motion is not periodic or the run is
 /// shorter than a period).
 pub fn period_steps(case: &Case, dt: f64, steps: usize) -> Option<usize> {
@@ -193,7 +202,10 @@ pub fn summarise(case: &Case, dt: f64, history: &[StepFigures]) -> Summary {
     let per = period_steps(case, dt, history.len());
     let window = &history[history.len() - per.unwrap_or(history.len())..];
     let mean_of = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let mean = |f: fn(&StepFigures) -> f64| mean_of(&window.iter().map(f).collect::<Vec<_>>());
+    let mean_in = |steps: &[StepFigures], f: fn(&StepFigures) -> f64| {
+        steps.iter().map(f).sum::<f64>() / steps.len().max(1) as f64
+    };
+    let mean = |f: fn(&StepFigures) -> f64| mean_in(window, f);
     let range = |f: fn(&StepFigures) -> f64| {
         let (lo, hi) = window
             .iter()
@@ -213,8 +225,9 @@ pub fn summarise(case: &Case, dt: f64, history: &[StepFigures]) -> Summary {
     let beams: Vec<BeamFigures> = window.iter().filter_map(|h| h.beam).collect();
     let (thrust, power) = (mean(|h| h.thrust), mean(|h| h.power));
     let previous_thrust = per.filter(|&n| 2 * n <= history.len()).map(|n| {
-        let before = &history[history.len() - 2 * n..history.len() - n];
-        mean_of(&before.iter().map(|h| h.thrust).collect::<Vec<_>>())
+        mean_in(&history[history.len() - 2 * n..history.len() - n], |h| {
+            h.thrust
+        })
     });
     let swim_speed = some_mean(
         window
