@@ -32,22 +32,25 @@ impl Kernel {
     }
 
     /// Velocity induced at `target` by vortices of strengths `gamma` at `sources`. The core
-    /// model is chosen once, outside the loop over sources, so that the loop has no branch
-    /// and vectorises: the roll-up spends nearly all its time here.
+    /// model is chosen once, outside the loop over sources, so that the loop has no branch:
+    /// the roll-up spends nearly all its time here. Where the CPU has AVX2 the loop runs
+    /// four sources at a time ([`wide::velocity`]), to the same numbers.
     #[inline]
     pub fn velocity(&self, target: Vec2, sources: &[Vec2], gamma: &[f64]) -> Vec2 {
-        let (rc, rc2) = (self.radius, self.radius * self.radius);
-        match self.model {
-            CoreModel::Rankine => sum_over(target, sources, gamma, |r2| 1.0 / r2.max(rc2)),
-            CoreModel::Scully => sum_over(target, sources, gamma, |r2| 1.0 / (r2 + rc2)),
-            CoreModel::ChorinBernard => sum_over(target, sources, gamma, |r2| {
-                if r2 >= rc2 {
-                    1.0 / r2
-                } else {
-                    1.0 / (r2.sqrt() * rc)
-                }
-            }),
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { wide::velocity(self, target, sources, gamma) };
         }
+        self.velocity_scalar(target, sources, gamma)
+    }
+
+    /// [`Self::velocity`] on any CPU, one source after another in each of the LANES sums (the
+    /// core model's branch is the same for every source: the loop unswitches).
+    fn velocity_scalar(&self, target: Vec2, sources: &[Vec2], gamma: &[f64]) -> Vec2 {
+        sum_over(target, sources, gamma, |r2| {
+            law(self.model, self.radius, r2)
+        })
     }
 
     /// Velocities induced at every target by a set of vortices, in parallel when it pays.
@@ -71,17 +74,39 @@ impl Kernel {
 /// Partial sums the velocity loop keeps apart (vector lanes), as in the 3D kernel.
 const LANES: usize = 4;
 
+/// The core model's law f(r^2), the induced speed being gamma r f / 2 pi (eqs 2.4, 2.16-2.17,
+/// 2.89-2.90; r_c the core radius).
+#[inline(always)]
+fn law(model: CoreModel, rc: f64, r2: f64) -> f64 {
+    let rc2 = rc * rc;
+    match model {
+        CoreModel::Rankine => 1.0 / r2.max(rc2),
+        CoreModel::Scully => 1.0 / (r2 + rc2),
+        CoreModel::ChorinBernard => {
+            if r2 >= rc2 {
+                1.0 / r2
+            } else {
+                1.0 / (r2.sqrt() * rc)
+            }
+        }
+    }
+}
+
+/// One source's gamma (dz, -dx) f(r^2) at `target` (without the 1/2 pi); nothing on itself.
+#[inline(always)]
+fn pair(target: Vec2, p: &Vec2, g: f64, f: &impl Fn(f64) -> f64) -> (f64, f64) {
+    let (dx, dz) = (target.x - p.x, target.y - p.y);
+    let r2 = dx * dx + dz * dz;
+    let c = if r2 > 0.0 { g * f(r2) } else { 0.0 };
+    (dz * c, -dx * c)
+}
+
 /// Sum of gamma_k (dz, -dx) f(r^2) / 2 pi over the sources, f the core model's 1/r^2 law, in
 /// LANES independent partial sums so that the loop vectorises (the same order every time).
 /// A vortex induces nothing on itself (r = 0, where a zero core would divide by zero).
 #[inline(always)]
 fn sum_over(target: Vec2, sources: &[Vec2], gamma: &[f64], f: impl Fn(f64) -> f64) -> Vec2 {
-    let term = |p: &Vec2, g: f64| {
-        let (dx, dz) = (target.x - p.x, target.y - p.y);
-        let r2 = dx * dx + dz * dz;
-        let c = if r2 > 0.0 { g * f(r2) } else { 0.0 };
-        (dz * c, -dx * c)
-    };
+    let term = |p: &Vec2, g: f64| pair(target, p, g, &f);
     let (mut u, mut w) = ([0.0; LANES], [0.0; LANES]);
     let whole = sources.len().min(gamma.len()) / LANES * LANES;
     for (p, g) in sources[..whole]
@@ -102,12 +127,134 @@ fn sum_over(target: Vec2, sources: &[Vec2], gamma: &[f64], f: impl Fn(f64) -> f6
     Vec2::new(u.iter().sum(), w.iter().sum()) / (2.0 * PI)
 }
 
+/// The loop of [`sum_over`] in AVX2 registers, LANES sources at a time. The compiler leaves
+/// the plain loop scalar (it pairs each source's two coordinates instead of the lanes), which
+/// costs 2-3 times as much. Each lane does the operations of [`sum_over`]'s lane in the same
+/// order, without FMA contraction, and the lanes are summed in the same order: the same
+/// numbers to the last bit, which the golden digests of the built-in cases check.
+#[cfg(target_arch = "x86_64")]
+mod wide {
+    use super::{CoreModel, Kernel, LANES, law, pair};
+    use crate::Vec2;
+    use std::arch::x86_64::*;
+    use std::f64::consts::PI;
+
+    /// [`Kernel::velocity`] with the core model's law on four lanes.
+    #[target_feature(enable = "avx2")]
+    pub fn velocity(k: &Kernel, target: Vec2, sources: &[Vec2], gamma: &[f64]) -> Vec2 {
+        let (rc, rc2) = (k.radius, k.radius * k.radius);
+        let (one, vrc, vrc2) = (_mm256_set1_pd(1.0), _mm256_set1_pd(rc), _mm256_set1_pd(rc2));
+        match k.model {
+            CoreModel::Rankine => sum(k, target, sources, gamma, |r2| {
+                _mm256_div_pd(one, _mm256_max_pd(r2, vrc2))
+            }),
+            CoreModel::Scully => sum(k, target, sources, gamma, |r2| {
+                _mm256_div_pd(one, _mm256_add_pd(r2, vrc2))
+            }),
+            CoreModel::ChorinBernard => sum(k, target, sources, gamma, |r2| {
+                let outside = _mm256_div_pd(one, r2);
+                let inside = _mm256_div_pd(one, _mm256_mul_pd(_mm256_sqrt_pd(r2), vrc));
+                _mm256_blendv_pd(inside, outside, _mm256_cmp_pd::<_CMP_GE_OQ>(r2, vrc2))
+            }),
+        }
+    }
+
+    /// Whole chunks of LANES sources in registers, the rest one by one into lane 0; `law4`
+    /// is `k`'s [`law`] on four lanes.
+    #[inline(always)]
+    fn sum(
+        k: &Kernel,
+        target: Vec2,
+        sources: &[Vec2],
+        gamma: &[f64],
+        law4: impl Fn(__m256d) -> __m256d,
+    ) -> Vec2 {
+        let n = sources.len().min(gamma.len());
+        let whole = n / LANES * LANES;
+        // SAFETY: AVX2 is enabled in every caller (the target feature of `velocity`); the
+        // loads read chunks within `sources[..whole]` (two f64 a point, x then z, as
+        // nalgebra stores a Vector2) and `gamma[..whole]`.
+        let (mut u, mut w) = unsafe {
+            let (tx, tz, zero) = (
+                _mm256_set1_pd(target.x),
+                _mm256_set1_pd(target.y),
+                _mm256_setzero_pd(),
+            );
+            let (mut u, mut w) = (zero, zero);
+            let (p, g) = (sources.as_ptr() as *const f64, gamma.as_ptr());
+            for base in (0..whole).step_by(LANES) {
+                // [x0 z0 x1 z1], [x2 z2 x3 z3] -> x and z in the lane order 0 2 1 3.
+                let a = _mm256_loadu_pd(p.add(2 * base));
+                let b = _mm256_loadu_pd(p.add(2 * base + 4));
+                let dx = _mm256_sub_pd(tx, _mm256_unpacklo_pd(a, b));
+                let dz = _mm256_sub_pd(tz, _mm256_unpackhi_pd(a, b));
+                let gk = _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_loadu_pd(g.add(base)));
+                let r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dz, dz));
+                let c = _mm256_and_pd(
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(r2, zero),
+                    _mm256_mul_pd(gk, law4(r2)),
+                );
+                u = _mm256_add_pd(u, _mm256_mul_pd(dz, c));
+                w = _mm256_sub_pd(w, _mm256_mul_pd(dx, c));
+            }
+            let (mut su, mut sw) = ([0.0; LANES], [0.0; LANES]);
+            _mm256_storeu_pd(su.as_mut_ptr(), u);
+            _mm256_storeu_pd(sw.as_mut_ptr(), w);
+            // Back to the lane order 0 1 2 3.
+            ([su[0], su[2], su[1], su[3]], [sw[0], sw[2], sw[1], sw[3]])
+        };
+        for (p, &g) in sources[whole..n].iter().zip(&gamma[whole..n]) {
+            let (du, dw) = pair(target, p, g, &|r2| law(k.model, k.radius, r2));
+            u[0] += du;
+            w[0] += dw;
+        }
+        Vec2::new(u.iter().sum(), w.iter().sum()) / (2.0 * PI)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn kernel(model: CoreModel) -> Kernel {
         Kernel { model, radius: 0.1 }
+    }
+
+    /// The AVX2 loop gives the scalar loop's numbers to the last bit, for every core model,
+    /// with and without a core, for every tail length and a vortex on the target (on a CPU
+    /// without AVX2 both sides are the scalar loop).
+    #[test]
+    fn wide_loop_gives_the_scalar_loops_numbers() {
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let sources: Vec<Vec2> = (0..1003).map(|_| Vec2::new(next(), next())).collect();
+        let gamma: Vec<f64> = (0..1003).map(|_| next()).collect();
+        for model in [
+            CoreModel::Rankine,
+            CoreModel::Scully,
+            CoreModel::ChorinBernard,
+        ] {
+            for radius in [0.0, 0.05] {
+                let k = Kernel { model, radius };
+                for n in (0..=9).chain([1003]) {
+                    for target in [Vec2::new(0.1, -0.2), sources[0], sources[n.max(1) - 1]] {
+                        let (s, g) = (&sources[..n], &gamma[..n]);
+                        let (wide, scalar) =
+                            (k.velocity(target, s, g), k.velocity_scalar(target, s, g));
+                        assert_eq!(
+                            (wide.x.to_bits(), wide.y.to_bits()),
+                            (scalar.x.to_bits(), scalar.y.to_bits()),
+                            "{model:?} r_c {radius} n {n}: {wide:?} against {scalar:?}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]

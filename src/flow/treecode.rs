@@ -58,10 +58,11 @@ const LEAF: usize = 64;
 /// Below this many target-source pairs the direct sum is faster than building a tree.
 const DIRECT_PAIRS: usize = 250_000;
 
-/// Fewer sources than this are summed directly whatever the targets. The tree wins from
-/// ~450 (a 1.7x gain at 1,000, 4.7x at 5,000, 14.6x at 20,000 measured): below 4,096 a
-/// roll-up step costs at most ~50 ms either way, and every built-in case's wake stays below
-/// it, so their recordings are the direct sum's to the last bit.
+/// Fewer sources than this are summed directly whatever the targets. With the direct sum on
+/// AVX2 lanes the tree wins a whole roll-up only from ~4,000 sources (measured on a wake, 2
+/// threads: 0.36x at 1,000, 1.06x at 4,096, 2.1x at 6,000, 4.6x at 20,000), and every
+/// built-in case's wake stays below it, so their recordings are the direct sum's to the
+/// last bit.
 const TREE_SOURCES: usize = 4096;
 
 /// Velocities induced at `targets` by vortices of strengths `gamma` at `sources` (unit
