@@ -56,7 +56,11 @@ impl Kernel {
     /// Velocities induced at every target by a set of vortices, in parallel when it pays.
     pub fn velocities(&self, targets: &[Vec2], sources: &[Vec2], gamma: &[f64]) -> Vec<Vec2> {
         use rayon::prelude::*;
-        const PARALLEL_PAIRS: usize = 20_000;
+        // Below this many pairs (about 0.25 ms on one core at the AVX2 loop's ~1 ns a pair)
+        // waking the pool costs more than it saves: whole runs, fastest of 5-7, against
+        // 20,000 pairs, heave-garrick 0.50 -> 0.28 s, pitch-heave 0.093 -> 0.069 s, saithe-2d
+        // 9.7 -> 7.9 s; against 80,000, within 3% on the small cases and 0.89 on saithe-2d.
+        const PARALLEL_PAIRS: usize = 250_000;
         if targets.len() * sources.len() < PARALLEL_PAIRS {
             targets
                 .iter()
