@@ -197,14 +197,17 @@ pub fn period_steps(case: &Case, dt: f64, steps: usize) -> Option<usize> {
         .filter(|&n| n > 0 && n <= steps)
 }
 
+/// The mean of `values` (0 for none), summed in order.
+fn average(values: impl ExactSizeIterator<Item = f64>) -> f64 {
+    let n = values.len().max(1);
+    values.sum::<f64>() / n as f64
+}
+
 /// The summary of a run of `case` with time step `dt` whose steps gave `history`.
 pub fn summarise(case: &Case, dt: f64, history: &[StepFigures]) -> Summary {
     let per = period_steps(case, dt, history.len());
     let window = &history[history.len() - per.unwrap_or(history.len())..];
-    let mean_of = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let mean_in = |steps: &[StepFigures], f: fn(&StepFigures) -> f64| {
-        steps.iter().map(f).sum::<f64>() / steps.len().max(1) as f64
-    };
+    let mean_in = |steps: &[StepFigures], f: fn(&StepFigures) -> f64| average(steps.iter().map(f));
     let mean = |f: fn(&StepFigures) -> f64| mean_in(window, f);
     let range = |f: fn(&StepFigures) -> f64| {
         let (lo, hi) = window
@@ -215,7 +218,7 @@ pub fn summarise(case: &Case, dt: f64, history: &[StepFigures]) -> Summary {
             });
         0.5 * (hi - lo)
     };
-    let some_mean = |v: Vec<f64>| (!v.is_empty()).then(|| mean_of(&v));
+    let some_mean = |v: Vec<f64>| (!v.is_empty()).then(|| average(v.into_iter()));
     let solves: Vec<f64> = history
         .iter()
         .filter_map(|h| h.solves)
@@ -249,7 +252,7 @@ pub fn summarise(case: &Case, dt: f64, history: &[StepFigures]) -> Summary {
         recoil_amplitude: range(|h| h.r_z),
         theta_amplitude: range(|h| h.theta),
         recoil_steps: solves.len(),
-        mean_solves: mean_of(&solves),
+        mean_solves: average(solves.iter().copied()),
         r_x_end: history.last().map_or(0.0, |h| h.r_x),
         r_x_range: range(|h| h.r_x),
         mean_cd: some_mean(drags.iter().map(|d| d.cd).collect()),

@@ -110,7 +110,6 @@ fn pair(target: Vec2, p: &Vec2, g: f64, f: &impl Fn(f64) -> f64) -> (f64, f64) {
 /// A vortex induces nothing on itself (r = 0, where a zero core would divide by zero).
 #[inline(always)]
 fn sum_over(target: Vec2, sources: &[Vec2], gamma: &[f64], f: impl Fn(f64) -> f64) -> Vec2 {
-    let term = |p: &Vec2, g: f64| pair(target, p, g, &f);
     let (mut u, mut w) = ([0.0; LANES], [0.0; LANES]);
     let whole = sources.len().min(gamma.len()) / LANES * LANES;
     for (p, g) in sources[..whole]
@@ -118,13 +117,13 @@ fn sum_over(target: Vec2, sources: &[Vec2], gamma: &[f64], f: impl Fn(f64) -> f6
         .zip(gamma[..whole].chunks_exact(LANES))
     {
         for lane in 0..LANES {
-            let (du, dw) = term(&p[lane], g[lane]);
+            let (du, dw) = pair(target, &p[lane], g[lane], &f);
             u[lane] += du;
             w[lane] += dw;
         }
     }
     for (p, &g) in sources[whole..].iter().zip(&gamma[whole..]) {
-        let (du, dw) = term(p, g);
+        let (du, dw) = pair(target, p, g, &f);
         u[0] += du;
         w[0] += dw;
     }
