@@ -25,11 +25,40 @@ fn record(case: &str, dir: &Path, set: &[&str]) -> PathBuf {
     out
 }
 
-/// Largest normal velocity of the fluid relative to the body at the collocation points, and
-/// the total circulation, over every step (spec 7 C3).
-fn worst_penetration_and_kelvin(path: &Path) -> (f64, f64, u64) {
-    let (mut worst, mut kelvin, mut steps) = (0.0_f64, 0.0_f64, 0);
-    Snapshot::each(&Recording::open(path).unwrap(), |snap| {
+/// What a recording's flow field gives at the collocation points, over every step (spec 7 C3).
+#[derive(Default)]
+struct Penetration {
+    /// Largest normal velocity of the fluid relative to the body.
+    worst: f64,
+    /// Largest ratio of that velocity to its rounding estimate ([`rounding_estimate`]).
+    over_rounding: f64,
+    /// Largest total circulation.
+    kelvin: f64,
+    steps: u64,
+}
+
+/// First-order estimate of the rounding in the normal velocity at `p`: each vortex's
+/// velocity Gamma / (2 pi r) moves by Gamma eps |p| / (2 pi r^2) when the difference p - a
+/// carries a rounding of eps |p|, plus a rounding of the velocities themselves. Near the
+/// tiny end panels of cosine panelling (6e-5 l at N = 200) the 1/r^2 makes this 1e-10.
+fn rounding_estimate(p: Vec2, at: &[Vec2], gamma: &[f64], q: Vec2, v: Vec2) -> f64 {
+    let eps = f64::EPSILON * (p.norm() + 1.0);
+    let positions: f64 = at
+        .iter()
+        .zip(gamma)
+        .map(|(&a, g)| g.abs() * eps / (2.0 * PI * (p - a).norm_squared()))
+        .sum();
+    positions + f64::EPSILON * (q.norm() + v.norm())
+}
+
+/// [`Penetration`] of every step of the recording at `path`, the newest free vortex moved
+/// by `shift` (zero for the recording as it is; a control shows the check can fail).
+fn penetration_and_kelvin(path: &Path, shift: f64) -> Penetration {
+    let mut p = Penetration::default();
+    Snapshot::each(&Recording::open(path).unwrap(), |mut snap| {
+        if let Some(newest) = snap.wake_at.last_mut() {
+            newest.x += shift;
+        }
         let b = &snap.body;
         let colloc: Vec<Vec2> =
             b.xc.iter()
@@ -37,26 +66,35 @@ fn worst_penetration_and_kelvin(path: &Path) -> (f64, f64, u64) {
                 .map(|(&x, &z)| Vec2::new(x, z))
                 .collect();
         let q = snap.velocity(&colloc, FrameKind::Lab, Sampling::Solver);
+        let (at, gamma) = snap.vortices(FrameKind::Lab);
         for (i, q) in q.iter().enumerate() {
-            let rel = (q - Vec2::new(b.u[i], b.w[i])).dot(&Vec2::new(b.nx[i], b.nz[i]));
-            worst = worst.max(rel.abs());
+            let v = Vec2::new(b.u[i], b.w[i]);
+            let rel = (q - v).dot(&Vec2::new(b.nx[i], b.nz[i])).abs();
+            let estimate = rounding_estimate(colloc[i], &at, &gamma, *q, v);
+            p.worst = p.worst.max(rel);
+            p.over_rounding = p.over_rounding.max(rel / estimate);
         }
-        kelvin = kelvin.max(snap.total_circulation().abs());
-        steps += 1;
+        p.kelvin = p.kelvin.max(snap.total_circulation().abs());
+        p.steps += 1;
         Ok(())
     })
     .unwrap();
-    (worst, kelvin, steps)
+    p
 }
 
+/// The field rebuilt from a recording meets no-penetration to rounding at every step. In
+/// absolute terms that is 1e-12 where the panels are not tiny; on `saithe-2d`'s cosine panels
+/// (end panels 6e-5 l long) it is 8.3e-11 at the leading edge, within 4 times the first-order
+/// rounding estimate (largest ratio 1.5, 3.0 at T/dt = 200; on the others below 1): the
+/// residual is rounding, not a misplaced vortex. Moving the newest vortex by 1e-9 l puts the
+/// ratio above 1e5.
 #[test]
 fn no_penetration_and_kelvin_from_recordings_alone() {
     let dir = tempfile::tempdir().unwrap();
-    for (case, set, steps) in [
-        ("wagner", vec![], 500),
-        ("pitch-heave", vec![], 800),
-        // The thesis' uniform panels: on the case's cosine panels (trailing panel 6e-5 l)
-        // the normal velocity reaches 7.7e-11, which this check does not yet explain.
+    for (case, set, steps, absolute) in [
+        ("wagner", vec![], 500, 1e-12),
+        ("pitch-heave", vec![], 800, 1e-12),
+        ("saithe-2d", vec!["time.periods=2"], 800, 2e-10),
         (
             "saithe-2d",
             vec![
@@ -65,15 +103,36 @@ fn no_penetration_and_kelvin_from_recordings_alone() {
                 "time.steps_per_period=200",
             ],
             400,
+            1e-12,
         ),
     ] {
-        let (pen, kelvin, n) = worst_penetration_and_kelvin(&record(case, dir.path(), &set));
+        let path = record(case, dir.path(), &set);
+        let p = penetration_and_kelvin(&path, 0.0);
         eprintln!(
-            "{case}: {n} steps, max |(u - V_b).n| = {pen:.2e}, max |sum Gamma| = {kelvin:.2e}"
+            "{case} {set:?}: {} steps, max |(u - V_b).n| = {:.2e} ({:.2} of the rounding \
+             estimate at most), max |sum Gamma| = {:.2e}",
+            p.steps, p.worst, p.over_rounding, p.kelvin
         );
-        assert_eq!(n, steps, "{case}");
-        assert!(pen <= 1e-12, "{case}: normal velocity {pen:e}");
-        assert!(kelvin <= 1e-13, "{case}: total circulation {kelvin:e}");
+        assert_eq!(p.steps, steps, "{case}");
+        assert!(p.worst <= absolute, "{case}: normal velocity {:e}", p.worst);
+        assert!(
+            p.over_rounding <= 4.0,
+            "{case}: normal velocity {:.2} times its rounding estimate",
+            p.over_rounding
+        );
+        assert!(
+            p.kelvin <= 1e-13,
+            "{case}: total circulation {:e}",
+            p.kelvin
+        );
+        if case == "pitch-heave" {
+            let moved = penetration_and_kelvin(&path, 1e-9);
+            eprintln!(
+                "{case}, newest vortex moved 1e-9 l: {:.2e} of the rounding estimate",
+                moved.over_rounding
+            );
+            assert!(moved.over_rounding > 1e3, "{}", moved.over_rounding);
+        }
     }
 }
 
