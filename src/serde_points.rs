@@ -20,6 +20,20 @@ pub mod points {
     }
 }
 
+/// `Vec2` as `[x, z]`.
+pub mod point {
+    use super::*;
+
+    pub fn serialize<S: Serializer>(p: &Vec2, s: S) -> Result<S::Ok, S::Error> {
+        [p.x, p.y].serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec2, D::Error> {
+        let [x, z] = <[f64; 2]>::deserialize(d)?;
+        Ok(Vec2::new(x, z))
+    }
+}
+
 /// `Vector3` as `[a, b, c]`.
 pub mod vector3 {
     use super::*;

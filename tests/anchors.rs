@@ -157,16 +157,15 @@ fn garrick_thrust_power_and_efficiency() {
 
 /// The momentum check (issue 16): on the built-in swimming cases at their defaults the mean
 /// thrust from the pressure jump and suction is within 2% of the fluid impulse's, and the
-/// moment (skin friction out) within 2% rms of the angular impulse's: 0.16% on saithe-2d and
-/// 1.6% on eel-recoil, 36% and 47% before the amalgamation's angular impulse was counted. Left
-/// out: `pitch-heave` with a rolling-up wake, 2.3% apart at its default N = 40, T/dt = 160
-/// (1.3% at T/dt = 320); its `undulate validate` row shows it.
+/// moment (skin friction out) within 2% rms of the angular impulse's: 0.52% on saithe-2d,
+/// 1.25% on eel-recoil and 1.80% on `pitch-heave` with a rolling-up wake (2.3% with the
+/// trailing edge's path for the shed vortex and the Euler roll-up, 7.9% with the sheet and
+/// Euler).
 #[test]
 fn pressure_thrust_agrees_with_the_fluid_impulse() {
     use undulate::validate::anchors::{MOMENTUM_CASES, momentum_check};
     let swimmers: Vec<_> = MOMENTUM_CASES
         .iter()
-        .filter(|(name, _)| *name != "pitch-heave")
         .flat_map(|(name, set)| momentum_check(name, set))
         .collect();
     check(&swimmers);
@@ -202,9 +201,12 @@ fn chopra_large_trends() {
 
 /// Truncation (issue 16): with the wake cut 3 l behind the trailing edge (`pitch-heave`,
 /// rolling up; about a period of vortices kept), the dropped vortices' impulse keeps being
-/// counted, so the impulse thrust still follows the pressure thrust (2.6% apart over the last
-/// period, against 2.1% untruncated; without the bookkeeping 99.9%: every drop is an impulse
-/// jump), and Kelvin's sum with the dropped circulation stays zero.
+/// counted, so the bookkeeping adds nothing to the difference between the pressure and the
+/// impulse thrust that the method leaves at this step (1.8%, 1.2%, 0.7% of the impulse
+/// thrust at T/dt = 160, 320, 640 untruncated). Cut, the difference over the last period is
+/// 1.14 times the untruncated one (the thrust itself 8% lower); without the bookkeeping every
+/// drop is an impulse jump and the figures are 99.9% apart, 50 times it.
+/// Kelvin's sum with the dropped circulation stays zero.
 #[test]
 fn truncation_keeps_the_impulse_and_the_circulation_it_drops() {
     use undulate::validate::anchors::{kelvin, momentum_check};
@@ -214,8 +216,16 @@ fn truncation_keeps_the_impulse_and_the_circulation_it_drops() {
     let dropped = recs.last().unwrap().wake.truncated_circulation;
     println!("circulation dropped by the end: {dropped:.3e}");
     assert!(dropped.abs() > 1e-3, "the run truncates");
-    let [two_ways, _] = momentum_check("pitch-heave", &set);
-    println!("{}: error {:.3e}", two_ways.name, two_ways.error);
-    assert!(two_ways.error < 0.03, "{}", two_ways.error);
+    let apart = |set: &[&str]| {
+        let [two_ways, _] = momentum_check("pitch-heave", set);
+        println!("{}: error {:.3e}", two_ways.name, two_ways.error);
+        two_ways.computed - two_ways.reference
+    };
+    let (cut, whole) = (apart(&set), apart(&set[..1]));
+    println!("pressure - impulse thrust: {cut:.4e} cut, {whole:.4e} whole");
+    assert!(
+        (cut - whole).abs() <= 0.2 * whole.abs(),
+        "{cut:e} against {whole:e}"
+    );
     check(&[kelvin("pitch-heave", &set.map(String::from))]);
 }

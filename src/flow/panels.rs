@@ -1,15 +1,17 @@
 //! The 2D lumped-vortex panel method as a [`FlowModel`] (Sections 2.2-2.8): bound vortices at
-//! the quarter chords, Kelvin's condition, the vortex shed a fraction k back along the
-//! trailing-edge path, pressure jump (2.47), leading-edge suction (2.74) and the free wake.
+//! the quarter chords, Kelvin's condition, the vortex shed a fraction k of the step back
+//! (Section 2.7; here along the shed sheet, below), pressure jump (2.47), leading-edge suction (2.74) and the free wake.
 //!
 //! Three changes to the thesis' scheme make the pressure thrust converge (issue 16; the
 //! measurements are in its note): the boundary condition takes the midline's normal at the
 //! collocation point ([`BodyGeometry::colloc_normal`]); each panel's unsteady load is
 //! d/dt of the potential jump at its midpoint, S_j - Gamma_j / 4, acting there, and its
 //! convective load acts at the vortex point along the midline's normal there; and the shed
-//! vortex, solved for a fraction k back along the trailing-edge path, is kept at half the
-//! step, the centroid of the sheet it stands for. On cosine panels the shed vortex also
-//! stands [`COSINE_EDGE_OFFSET`] trailing panels nearer the edge in the solve, where the
+//! vortex, solved for a fraction k of the step back along the sheet the step shed, is kept at
+//! half the step, the centroid of that sheet. The sheet runs from the trailing edge to the
+//! vortex shed the step before, which has rolled up with the flow ([`SheetEnd`]); the first
+//! step, with no sheet yet, takes the trailing edge's path. On cosine panels the shed vortex
+//! also stands [`COSINE_EDGE_OFFSET`] trailing panels nearer the edge in the solve, where the
 //! discrete body's edge effectively is.
 
 use super::kernel::Kernel;
@@ -38,9 +40,31 @@ fn midpoint_potential_jump(gamma: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Where the shed vortex is kept, as a fraction of the step back along the trailing-edge
-/// path: the centroid of the sheet it lumps.
+/// Where the shed vortex is kept, as a fraction of the step back along the sheet it lumps:
+/// that sheet's centroid.
 const KEPT: f64 = 0.5;
+
+/// Where the sheet shed last step ends now: the vortex that lumps it, after the roll-up, and
+/// that step's length. The material the edge shed then has left it along the flow, not along
+/// the edge's path: with the recoil the tail meets its path at 0.19 rad rms on `saithe-2d`,
+/// and the path's length per step is the edge's speed, not the flow's past it. Placing the
+/// step's vortex on the straight line to this end keeps it on the sheet: on `pitch-heave` that
+/// line meets the trailing edge's tangent (the Kutta condition's departure) within 0.016 rad
+/// at T/dt = 160 and 0.007 at 640, where the path is 0.074 off (issue 16's note).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct SheetEnd {
+    at: [f64; 2],
+    dt: f64,
+}
+
+impl SheetEnd {
+    /// The point a fraction `f` of a step `dt` back along the sheet from the trailing edge
+    /// `te`: the end stands this step plus [`KEPT`] of its own along it.
+    fn back(&self, te: Vec2, dt: f64, f: f64) -> Vec2 {
+        let end = Vec2::new(self.at[0], self.at[1]);
+        te + (f * dt / (dt + KEPT * self.dt)) * (end - te)
+    }
+}
 
 /// On cosine panels the lumped-vortex body answers a vortex a distance d behind its trailing
 /// edge as the continuous plate answers one at d + 0.117 Δl_TE (Δl_TE the trailing panel's
@@ -55,8 +79,8 @@ const COSINE_EDGE_OFFSET: f64 = 0.117;
 /// Wake options of the case (Section 2.7).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct WakeOptions {
-    /// Fraction of the step back along the trailing-edge path where the shed vortex stands
-    /// in the solve (it is kept at [`KEPT`]).
+    /// Fraction of the step back along the shed sheet where the shed vortex stands in the
+    /// solve (it is kept at [`KEPT`]).
     k: f64,
     rollup: bool,
     d_a: Option<f64>,
@@ -90,11 +114,14 @@ pub struct PanelModel {
     #[serde(with = "crate::serde_points::points")]
     bound_at: Vec<Vec2>,
     bound: Vec<f64>,
+    /// None before the first vortex is shed (and in checkpoints older than it).
+    #[serde(default)]
+    sheet_end: Option<SheetEnd>,
 }
 
 /// What every trial frame of a step shares: the midline, the factored influence matrix and
 /// the trailing edge (body frame) at the shedding time t - k dt and where the shed vortex is
-/// kept, t - dt / 2.
+/// kept, t - dt / 2 (the first step's path).
 pub struct PanelStep {
     samples: BodySamples,
     influence: FactoredInfluence,
@@ -125,8 +152,7 @@ impl PanelModel {
         w
     }
 
-    /// Where the shed vortex stands in the solve: `at`, the trailing-edge path's point k back,
-    /// moved [`COSINE_EDGE_OFFSET`] trailing panels nearer the edge (at most half way).
+    /// Where the shed vortex stands in the solve: `at`, the sheet's point k back, moved [`COSINE_EDGE_OFFSET`] trailing panels nearer the edge (at most half way).
     fn solve_position(&self, at: Vec2, geom: &BodyGeometry) -> Vec2 {
         let offset = self.wake_options.edge_offset;
         if offset == 0.0 {
@@ -162,6 +188,7 @@ impl PanelModel {
             history: RateHistory::default(),
             bound_at: Vec::new(),
             bound: Vec::new(),
+            sheet_end: None,
         }
     }
 }
@@ -204,10 +231,15 @@ impl FlowModel for PanelModel {
                 vec![0.0; geom.n()],
             )
         } else {
-            let shed_frame = frame.before(self.wake_options.k);
-            let shed_at =
-                self.solve_position(shed_frame.apply(step.t_shed, step.shed_edge).pos, &geom);
-            let kept_at = frame.before(KEPT).apply(step.t_kept, step.kept_edge).pos;
+            let (k, te) = (self.wake_options.k, geom.trailing_edge());
+            let (shed_at, kept_at) = match self.sheet_end {
+                Some(end) => (end.back(te, self.dt, k), end.back(te, self.dt, KEPT)),
+                None => (
+                    frame.before(k).apply(step.t_shed, step.shed_edge).pos,
+                    frame.before(KEPT).apply(step.t_kept, step.kept_edge).pos,
+                ),
+            };
+            let shed_at = self.solve_position(shed_at, &geom);
             let s =
                 influence.solve_unsteady(&geom, &self.kernel, &wake_vel, shed_at, self.bound_total);
             for (v, &c) in wake_vel.iter_mut().zip(&geom.colloc) {
@@ -293,13 +325,22 @@ impl FlowModel for PanelModel {
             self.wake
                 .roll_up(&self.kernel, &geom.vortices, &p.strengths.bound, self.dt);
         }
+        if !self.steady {
+            let end = self.wake.pos.last().expect("a vortex was just shed");
+            self.sheet_end = Some(SheetEnd {
+                at: [end.x, end.y],
+                dt: self.dt,
+            });
+        }
+        // Cut before merging: a vortex merged since the roll-up still has its parts' field in
+        // the others' last velocities (`Wake::truncate`).
         let te = geom.trailing_edge();
+        if let Some(d) = self.wake_options.d_t {
+            let dropped = self.wake.truncate(&self.kernel, te, d);
+            self.truncated.add(&dropped.pos, &dropped.gamma);
+        }
         if let Some(d) = self.wake_options.d_a {
             self.amalgamated += self.wake.amalgamate(te, d);
-        }
-        if let Some(d) = self.wake_options.d_t {
-            let dropped = self.wake.truncate(te, d);
-            self.truncated.add(&dropped.pos, &dropped.gamma);
         }
         if !all_finite(self.wake.pos.iter().flat_map(|p| p.iter())) {
             return Err("wake vortex position");
