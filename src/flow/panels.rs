@@ -1,6 +1,7 @@
 //! The 2D lumped-vortex panel method as a [`FlowModel`] (Sections 2.2-2.8): bound vortices at
 //! the quarter chords, Kelvin's condition, the vortex shed a fraction k of the step back
-//! (Section 2.7; here along the shed sheet, below), pressure jump (2.47), leading-edge suction (2.74) and the free wake.
+//! (Section 2.7; here along the shed sheet, below), pressure jump (2.47), leading-edge
+//! suction (2.74) and the free wake.
 //!
 //! Three changes to the thesis' scheme make the pressure thrust converge (issue 16; the
 //! measurements are in its note): the boundary condition takes the midline's normal at the
@@ -152,7 +153,8 @@ impl PanelModel {
         w
     }
 
-    /// Where the shed vortex stands in the solve: `at`, the sheet's point k back, moved [`COSINE_EDGE_OFFSET`] trailing panels nearer the edge (at most half way).
+    /// Where the shed vortex stands in the solve: `at`, the sheet's point k back, moved
+    /// [`COSINE_EDGE_OFFSET`] trailing panels nearer the edge (at most half way).
     fn solve_position(&self, at: Vec2, geom: &BodyGeometry) -> Vec2 {
         let offset = self.wake_options.edge_offset;
         if offset == 0.0 {

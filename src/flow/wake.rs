@@ -154,10 +154,11 @@ impl Wake {
     /// field leaves the last velocities of the vortices kept (taken where it was evaluated),
     /// so that every pair left still moves each other alike and the next roll-up keeps the
     /// impulse (cut before merging: a vortex merged since the last roll-up has its parts'
-    /// field in the others' last velocities, not its own). Without that, on `pitch-heave` cut 3 l behind the edge the impulse thrust
-    /// was 4.9% above the pressure thrust at T/dt = 160 against the uncut 1.8% (issue 16's
-    /// note): a vortex whose neighbour a step's spacing away is cut kept that neighbour's
-    /// field, of the order of the wake's own velocity, in its next step.
+    /// field in the others' last velocities, not its own). Without that, on `pitch-heave` cut
+    /// 3 l behind the edge the impulse thrust was 4.9% above the pressure thrust at
+    /// T/dt = 160 against the uncut 1.8% (issue 16's note): a vortex whose neighbour a step's
+    /// spacing away is cut kept that neighbour's field, of the order of the wake's own
+    /// velocity, in its next step.
     pub fn truncate(&mut self, kernel: &Kernel, trailing_edge: Vec2, d_t: f64) -> Wake {
         let mut kept = Wake {
             moved_dt: self.moved_dt,
