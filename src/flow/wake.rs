@@ -96,17 +96,17 @@ impl Wake {
         let from_wake = self.velocities(kernel, &self.pos);
         let r = dt / self.moved_dt;
         let mut moved = Vec::with_capacity(self.len());
-        for (i, p) in self.pos.iter_mut().enumerate() {
+        for i in 0..self.len() {
             let now = from_body[i] + from_wake[i];
-            let step = match self.moved.get(i).copied().flatten() {
+            let step = match self.moved(i) {
                 Some(last) => (1.0 + 0.5 * r) * now - 0.5 * r * last.velocity,
                 None => now,
             };
             moved.push(Some(Moved {
-                from: *p,
+                from: self.pos[i],
                 velocity: now,
             }));
-            *p += dt * step;
+            self.pos[i] += dt * step;
         }
         self.moved = moved;
         self.moved_dt = dt;
@@ -220,16 +220,19 @@ mod tests {
         assert_eq!(dropped.gamma, vec![-2.0]);
     }
 
-    /// A pair of equal co-rotating vortices orbits its centre at angular speed Gamma/(pi d^2).
-    #[test]
-    fn co_rotating_pair_orbits() {
-        let kernel = Kernel {
-            model: CoreModel::Rankine,
-            radius: 1e-9,
-        };
+    /// Two vortices of circulation 1 a unit apart on the x axis.
+    fn co_rotating_pair() -> Wake {
         let mut w = Wake::default();
         w.shed(Vec2::new(-0.5, 0.0), 1.0);
         w.shed(Vec2::new(0.5, 0.0), 1.0);
+        w
+    }
+
+    /// A pair of equal co-rotating vortices orbits its centre at angular speed Gamma/(pi d^2).
+    #[test]
+    fn co_rotating_pair_orbits() {
+        let kernel = point();
+        let mut w = co_rotating_pair();
         let v = w.velocities(&kernel, &w.pos);
         let expect = 1.0 / (2.0 * std::f64::consts::PI);
         // Clockwise: the right vortex moves down, the left one up.
@@ -242,13 +245,8 @@ mod tests {
     /// Where the right vortex of that pair is after a revolution in steps of `dt`, or of
     /// `dt` and `dt / 2` in turn, against the exact orbit.
     fn orbit_error(dt: f64, alternate: bool) -> f64 {
-        let kernel = Kernel {
-            model: CoreModel::Rankine,
-            radius: 1e-9,
-        };
-        let mut w = Wake::default();
-        w.shed(Vec2::new(-0.5, 0.0), 1.0);
-        w.shed(Vec2::new(0.5, 0.0), 1.0);
+        let kernel = point();
+        let mut w = co_rotating_pair();
         // Angular speed Gamma / (pi d^2), clockwise.
         let omega = 1.0 / std::f64::consts::PI;
         let revolution = 2.0 * std::f64::consts::PI / omega;
