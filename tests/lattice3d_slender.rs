@@ -189,10 +189,12 @@ fn waving3d_ar02_trailing_edge_jump_vanishes_at_the_matched_step() {
 }
 
 /// Criterion 12, the time step (Fig. 4.10's plus signs): at N_X 60 the mean thrust falls as
-/// dt decreases, 0.05, 0.025, 1/60, 0.01. Not met: here it rises, 1.555e-4, 1.613e-4,
-/// 1.655e-4, 1.690e-4 (at N_X 40: 1.789e-4, 1.779e-4, 1.815e-4 at 0.05, 0.025, 0.01).
+/// dt decreases, 0.05, 0.025, 1/60, 0.01. Not met to the letter: it falls to U dt = l_X / N_X
+/// and then stays, 1.8378e-4, 1.6729e-4, 1.6543e-4, 1.6544e-4 (+0.01%). With the aft leg a
+/// quarter panel behind the edge, the thesis' placement, it rose: 1.555e-4, 1.613e-4,
+/// 1.655e-4, 1.690e-4.
 #[test]
-#[ignore = "criterion 12 not met: the thrust rises as dt decreases at N_X 60 (issue 11)"]
+#[ignore = "criterion 12 not met to the letter: the thrust falls to dt = 1/60, then +0.01% (issue 11)"]
 fn waving3d_ar02_thrust_falls_as_the_step_shrinks() {
     let thrust: Vec<f64> = [16, 32, 48, 80]
         .iter()
@@ -203,6 +205,29 @@ fn waving3d_ar02_thrust_falls_as_the_step_shrinks() {
     for w in thrust.windows(2) {
         assert!(w[1] < w[0], "the thrust falls as dt decreases: {thrust:?}");
     }
+}
+
+/// The time step's convergence at N_X 60: from U dt = l_X / N_X (48 steps a period) to
+/// 0.6 l_X / N_X (80) the mean thrust changes by under 0.5% (+0.01%) and the last centreline
+/// ring's |dp| stays within 10% of the peak (0.052, 0.060). With the trailing-edge rings' aft
+/// leg a quarter panel behind the edge instead of k U dt, 2.2% and 0.099: the thesis' need
+/// for U dt = Delta l_X (4.47) was that placement's (spec section 1's reading).
+#[test]
+fn waving3d_ar02_thrust_is_converged_in_the_step() {
+    let at = |spp: usize| {
+        let (case, recs, secs) = run("waving3d-ar02", &[&format!("time.steps_per_period={spp}")]);
+        let per = steps_per_period(&case);
+        let thrust = period_mean(&recs, per, 1, |r| r.loads.thrust) / span(&case);
+        let te = trailing_edge_dp_ratio(&case, &recs);
+        println!(
+            "AR 0.2, 60 x 10, {spp} steps a period: T / 2 l_Y {thrust:.5e}, trailing-edge |dp| / max {te:.3} ({secs:.1} s)"
+        );
+        (thrust, te)
+    };
+    let ((t48, te48), (t80, te80)) = (at(48), at(80));
+    let change = t80 / t48 - 1.0;
+    assert!(change.abs() < 0.005, "48 -> 80 steps a period: {change}");
+    assert!(te48 <= 0.10 && te80 <= 0.10, "{te48}, {te80}");
 }
 
 /// Criterion 13 (Table 4.2, Table 4.3 run B: 40 x 15, free wake, dt_0 = 0.1 until t_1 = 5T,

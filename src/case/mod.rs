@@ -494,7 +494,9 @@ pub struct TimeSection {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct WakeSection {
-    /// Shed vortex placed this fraction k back along the trailing edge's last path.
+    /// Panels: the shed vortex stands this fraction k of the step back along the sheet it
+    /// lumps. Lattice: the trailing-edge rings' aft leg, the front of the row the step sheds,
+    /// stands k U dt behind the trailing edge.
     #[serde(default = "default_k")]
     pub k: f64,
     /// Roll the wake up (eq 2.79); false freezes it where shed (small amplitude).

@@ -161,8 +161,8 @@ pub fn at_span(p: Vec2, y: f64) -> Vec3 {
 pub struct Lattice {
     pub n_x: usize,
     pub span: Span,
-    /// Node row i (i < N_X) on panel i's quarter chord; row N_X a quarter of the last panel
-    /// behind the trailing edge, along its tangent.
+    /// Node row i (i < N_X) on panel i's quarter chord; row N_X, the trailing-edge rings' aft
+    /// leg, a given distance behind the trailing edge along its tangent ([`Lattice::new`]).
     pub rings: RingLattice,
     pub colloc: Vec<Vec3>,
     /// The normal of each ring (its station's).
@@ -177,10 +177,12 @@ pub struct Lattice {
 }
 
 impl Lattice {
-    /// The body's chordwise stations `geom` extruded over `span`.
-    pub fn new(geom: &BodyGeometry, span: &Span) -> Self {
+    /// The body's chordwise stations `geom` extruded over `span`, the trailing-edge rings' aft
+    /// leg `te_offset` behind the trailing edge (fixed in the body frame, so that the matrix
+    /// stays invariant under the recoil's rigid motion).
+    pub fn new(geom: &BodyGeometry, span: &Span, te_offset: f64) -> Self {
         let (n_x, n_y) = (geom.n(), span.n());
-        let te_leg = geom.trailing_edge() + 0.25 * geom.dl[n_x - 1] * geom.tangent[n_x - 1];
+        let te_leg = geom.trailing_edge() + te_offset * geom.tangent[n_x - 1];
         let row = |i: usize| if i < n_x { geom.vortices[i] } else { te_leg };
         let nodes = (0..=n_x)
             .flat_map(|i| {

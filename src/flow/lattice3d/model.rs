@@ -38,6 +38,11 @@ pub struct LatticeOptions {
     pub d_t: Option<f64>,
     /// Suction fraction a (eq 4.43).
     pub suction_fraction: f64,
+    /// The fraction k of the step's travel U dt that the trailing-edge rings' aft leg, the
+    /// front of the wake row the step sheds, stands behind the trailing edge ([`Self::te_offset`]);
+    /// None in checkpoints older than it, which keep a quarter of the last panel.
+    #[serde(default)]
+    pub shed_fraction: Option<f64>,
     /// Wake segments from which the wake's velocities are summed by the treecode.
     pub tree_from: usize,
 }
@@ -57,6 +62,25 @@ pub struct LatticeModel {
     /// What the wake rows dropped so far carried (their impulse, for the impulse check).
     #[serde(default)]
     truncated: Truncated,
+}
+
+impl LatticeOptions {
+    /// How far behind the trailing edge the trailing-edge rings' aft leg stands at a step
+    /// `dt`: k U dt, the 2D panels' lumped-vortex rule for the wake row the step sheds, a ring
+    /// U dt long whose front leg stands a quarter of it behind the edge (issue 11's note). A
+    /// quarter of the last panel, the thesis' and the spec's choice, is the same only at
+    /// U dt = Delta l_X: at other steps it is the row's quarter point only by accident, and the
+    /// thrust then moves with dt (`waving3d-ar02` at N_X 60: +2.2% from U dt = l_X / 60 to
+    /// l_X / 100, +0.01% with k U dt) and the trailing-edge pressure jump stays large off the
+    /// matched step (18% of the peak at U dt = 3 Delta l_X, 8% with k U dt). The steady
+    /// problem's horseshoes keep the quarter panel, where the lumped vortex gives the plate's
+    /// lift.
+    pub fn te_offset(&self, geom: &BodyGeometry, dt: f64) -> f64 {
+        match self.shed_fraction {
+            Some(k) if !self.steady => k * self.speed * dt,
+            _ => 0.25 * geom.dl[geom.n() - 1],
+        }
+    }
 }
 
 /// What every trial of a step shares: the midline and the factored influence matrix.
@@ -138,6 +162,7 @@ impl LatticeModel {
                 rollup: case.wake.rollup,
                 d_t: case.wake.d_t,
                 suction_fraction: case.suction_fraction(),
+                shed_fraction: Some(case.wake.k),
                 tree_from: case.wake.tree_segments.unwrap_or(treecode3d::TREE_SEGMENTS),
             },
             dt,
@@ -162,7 +187,7 @@ impl LatticeModel {
     pub fn solve(&self, geom: &BodyGeometry, influence: &FactoredLattice) -> LatticeTrial {
         let o = &self.options;
         let (kernel, images) = (&o.kernel, o.span.mirrored);
-        let lat = Lattice::new(geom, &o.span);
+        let lat = Lattice::new(geom, &o.span, o.te_offset(geom, self.dt));
         let at = suction_points(&lat, o.suction_fraction);
         // The wake's velocities at the collocation points, then at the suction points.
         let targets = [&lat.colloc[..], &at[..]].concat();
@@ -203,7 +228,8 @@ impl LatticeModel {
     /// Factors the influence matrix of the body at its chordwise stations `geom` (any frame
     /// gives the same matrix).
     pub fn factor(&self, geom: &BodyGeometry) -> FactoredLattice {
-        let lat = Lattice::new(geom, &self.options.span);
+        let o = &self.options;
+        let lat = Lattice::new(geom, &o.span, o.te_offset(geom, self.dt));
         let a = if self.options.steady {
             lat.steady_influence(&self.options.kernel)
         } else {

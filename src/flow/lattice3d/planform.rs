@@ -8,7 +8,7 @@ use crate::flow::panel2d::Panels;
 use serde::{Deserialize, Serialize};
 
 /// The half span at the table's arc lengths, linear between them and held at the end values
-/// outside (the trailing-edge rings' aft leg, a quarter panel behind the body, and the wake
+/// outside (the trailing-edge rings' aft leg, k U dt behind the body, and the wake
 /// take the trailing edge's span).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Outline {

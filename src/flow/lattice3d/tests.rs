@@ -24,6 +24,7 @@ fn options(span: Span, steady: bool, rollup: bool) -> LatticeOptions {
         d_t: None,
         tree_from: crate::flow::treecode3d::TREE_SEGMENTS,
         suction_fraction: 1.0 / PI,
+        shed_fraction: Some(0.25),
     }
 }
 
@@ -152,7 +153,8 @@ fn influence_matrix_is_invariant_under_the_recoil_frame() {
         omega: 3.0,
     };
     let span = Span::half(6, SpanPanelling::Sine, 1.5);
-    let a = Lattice::new(&stations(&mid, 8, 0.4, &Frame::swimming(1.0)), &span).influence(&KERNEL);
+    let a = Lattice::new(&stations(&mid, 8, 0.4, &Frame::swimming(1.0)), &span, 0.05)
+        .influence(&KERNEL);
     let moved = Frame {
         speed: 1.0,
         r_x: -0.2,
@@ -160,7 +162,7 @@ fn influence_matrix_is_invariant_under_the_recoil_frame() {
         theta: 0.4,
         ..Default::default()
     };
-    let b = Lattice::new(&stations(&mid, 8, 0.4, &moved), &span).influence(&KERNEL);
+    let b = Lattice::new(&stations(&mid, 8, 0.4, &moved), &span, 0.05).influence(&KERNEL);
     let scale = (0..a.nrows()).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
     let mut worst: f64 = 0.0;
     for i in 0..a.nrows() {

@@ -19,7 +19,7 @@ fn ring_area(rings: &RingLattice, r: usize, c: usize) -> Vec3 {
 /// of Gamma_net (V - V_b) ^ l at the leg's midpoint, V the velocity of every bound and wake
 /// segment with images, plus the rings' d Gamma / dt times their vector area. The legs of
 /// the centre plane meet their images (net zero); the tip's carry the outermost ring's
-/// strength. The trailing-edge rings' aft legs, a quarter panel behind the trailing edge,
+/// strength. The trailing-edge rings' aft legs, k U dt behind the trailing edge,
 /// carry the vorticity shed at this step (the ring's strength less the new wake row's), which
 /// is free like the rest of the wake: they carry no force, as the pressure jump (4.37) puts
 /// none behind the trailing edge. (Loading them too moves the lateral force by 13% of its
