@@ -986,12 +986,20 @@ fn run(sim: Simulation, opts: &Output, rerun: &RerunArgs) -> anyhow::Result<Exit
         );
     }
     if let (Some(speed), Some(swim), Some(period)) = (sum.swim_speed, sum.swim_last, period) {
+        // The /swim figures over a period need the step before it (none in a run of one
+        // period) and a period over which the body advanced.
+        let per_period = if swim.strouhal == 0.0 {
+            "Strouhal number and cost of transport: none yet (they need a whole period after the first step over which the body advances; run more than one period)".to_string()
+        } else {
+            format!(
+                "Strouhal number {:.4}, cost of transport {:.4}",
+                swim.strouhal, swim.cost_of_transport
+            )
+        };
         say!(
-            "free swimming: self-propelled speed over {over} U = {speed:.5} (reference U = {}), U / (f l) = {:.4} body lengths per tail beat; Strouhal number {:.4}, cost of transport {:.4}",
+            "free swimming: self-propelled speed over {over} U = {speed:.5} (reference U = {}), U / (f l) = {:.4} body lengths per tail beat; {per_period}",
             case.speed(),
             speed * period / case.body.l,
-            swim.strouhal,
-            swim.cost_of_transport,
         );
     }
     if let (Some(max_m), Some(power)) = (sum.max_moment, sum.mean_beam_power) {

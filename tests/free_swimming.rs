@@ -130,3 +130,39 @@ fn free_swimming_needs_the_full_recoil_from_the_start() {
     let e = Case::load("eel-recoil", &["motion.U0=0.5".to_string()]).unwrap_err();
     assert!(e.0.contains("motion.U0"), "{e}");
 }
+
+/// The run summary's Strouhal number and cost of transport: a run of one period has no whole
+/// period after its first step, so it says so instead of printing zeros (it printed
+/// "Strouhal number 0.0000, cost of transport 0.0000"); a run of 1.5 periods prints both.
+#[test]
+fn the_summary_gives_strouhal_and_cost_of_transport_only_over_a_whole_period() {
+    let summary = |periods: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("free.mcap");
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_undulate"))
+            .args([
+                "run",
+                "eel-free",
+                "--set",
+                &format!("time.periods={periods}"),
+            ])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        let line = text.lines().find(|l| l.starts_with("free swimming:"));
+        line.expect("a free-swimming line").to_string()
+    };
+    let one = summary("1");
+    assert!(one.contains("none yet") && !one.contains("0.0000"), "{one}");
+    let more = summary("1.5");
+    let st: f64 = more
+        .split("Strouhal number ")
+        .nth(1)
+        .and_then(|s| s.split(',').next())
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap_or_else(|| panic!("{more}"));
+    assert!(st > 0.0 && more.contains("cost of transport"), "{more}");
+}
