@@ -54,7 +54,8 @@ const KEPT: f64 = 0.5;
 /// at T/dt = 160 and 0.007 at 640, where the path is 0.074 off (issue 16's note).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct SheetEnd {
-    at: [f64; 2],
+    #[serde(with = "crate::serde_points::point")]
+    at: Vec2,
     dt: f64,
 }
 
@@ -62,8 +63,7 @@ impl SheetEnd {
     /// The point a fraction `f` of a step `dt` back along the sheet from the trailing edge
     /// `te`: the end stands this step plus [`KEPT`] of its own along it.
     fn back(&self, te: Vec2, dt: f64, f: f64) -> Vec2 {
-        let end = Vec2::new(self.at[0], self.at[1]);
-        te + (f * dt / (dt + KEPT * self.dt)) * (end - te)
+        te + (f * dt / (dt + KEPT * self.dt)) * (self.at - te)
     }
 }
 
@@ -121,15 +121,24 @@ pub struct PanelModel {
 }
 
 /// What every trial frame of a step shares: the midline, the factored influence matrix and
-/// the trailing edge (body frame) at the shedding time t - k dt and where the shed vortex is
-/// kept, t - dt / 2 (the first step's path).
+/// where the step's shed vortex goes.
 pub struct PanelStep {
     samples: BodySamples,
     influence: FactoredInfluence,
-    t_shed: f64,
-    shed_edge: PointMotion,
-    t_kept: f64,
-    kept_edge: PointMotion,
+    shedding: Shedding,
+}
+
+/// Where a step's shed vortex goes: on the sheet shed the step before, or, at the first step,
+/// on the trailing edge's path, given by the edge (body frame) at the shedding time t - k dt
+/// and where the vortex is kept, t - dt / 2.
+enum Shedding {
+    Sheet(SheetEnd),
+    Path {
+        t_shed: f64,
+        shed_edge: PointMotion,
+        t_kept: f64,
+        kept_edge: PointMotion,
+    },
 }
 
 /// The panel method's part of a trial.
@@ -205,15 +214,23 @@ impl FlowModel for PanelModel {
             &BodyGeometry::in_frame(&samples, &Frame::swimming(self.speed)),
             &self.kernel,
         );
-        let t_shed = samples.t - self.wake_options.k * self.dt;
-        let t_kept = samples.t - KEPT * self.dt;
+        let shedding = match self.sheet_end {
+            Some(end) => Shedding::Sheet(end),
+            None => {
+                let t_shed = samples.t - self.wake_options.k * self.dt;
+                let t_kept = samples.t - KEPT * self.dt;
+                Shedding::Path {
+                    t_shed,
+                    shed_edge: body.midline.h(body.length, t_shed),
+                    t_kept,
+                    kept_edge: body.midline.h(body.length, t_kept),
+                }
+            }
+        };
         PanelStep {
-            shed_edge: body.midline.h(body.length, t_shed),
-            kept_edge: body.midline.h(body.length, t_kept),
-            t_kept,
             samples,
             influence,
-            t_shed,
+            shedding,
         }
     }
 
@@ -234,11 +251,16 @@ impl FlowModel for PanelModel {
             )
         } else {
             let (k, te) = (self.wake_options.k, geom.trailing_edge());
-            let (shed_at, kept_at) = match self.sheet_end {
-                Some(end) => (end.back(te, self.dt, k), end.back(te, self.dt, KEPT)),
-                None => (
-                    frame.before(k).apply(step.t_shed, step.shed_edge).pos,
-                    frame.before(KEPT).apply(step.t_kept, step.kept_edge).pos,
+            let (shed_at, kept_at) = match step.shedding {
+                Shedding::Sheet(end) => (end.back(te, self.dt, k), end.back(te, self.dt, KEPT)),
+                Shedding::Path {
+                    t_shed,
+                    shed_edge,
+                    t_kept,
+                    kept_edge,
+                } => (
+                    frame.before(k).apply(t_shed, shed_edge).pos,
+                    frame.before(KEPT).apply(t_kept, kept_edge).pos,
                 ),
             };
             let shed_at = self.solve_position(shed_at, &geom);
@@ -330,7 +352,7 @@ impl FlowModel for PanelModel {
         if !self.steady {
             let end = self.wake.pos.last().expect("a vortex was just shed");
             self.sheet_end = Some(SheetEnd {
-                at: [end.x, end.y],
+                at: *end,
                 dt: self.dt,
             });
         }

@@ -173,12 +173,12 @@ impl Wake {
             };
             to.keep(p, g, self.moved(i));
         }
+        let (gone_from, gone_gamma): (Vec<Vec2>, Vec<f64>) = (dropped.moved.iter())
+            .zip(&dropped.gamma)
+            .filter_map(|(m, &g)| m.map(|m| (m.from, g)))
+            .unzip();
         for last in kept.moved.iter_mut().flatten() {
-            for (gone, &g) in dropped.moved.iter().zip(&dropped.gamma) {
-                if let Some(gone) = gone {
-                    last.velocity -= g * kernel.unit_velocity(last.from, gone.from);
-                }
-            }
+            last.velocity -= kernel.velocity(last.from, &gone_from, &gone_gamma);
         }
         *self = kept;
         dropped

@@ -230,10 +230,10 @@ impl LatticeModel {
     pub fn factor(&self, geom: &BodyGeometry) -> FactoredLattice {
         let o = &self.options;
         let lat = Lattice::new(geom, &o.span, o.te_offset(geom, self.dt));
-        let a = if self.options.steady {
-            lat.steady_influence(&self.options.kernel)
+        let a = if o.steady {
+            lat.steady_influence(&o.kernel)
         } else {
-            lat.influence(&self.options.kernel)
+            lat.influence(&o.kernel)
         };
         FactoredLattice::new(a)
     }
