@@ -122,9 +122,13 @@ fn recoil_balances_the_lattice_and_trials_are_pure() {
 /// part): C_L(t) / C_L(inf) of the lattice (8 chordwise, 16 sine strips on the half span,
 /// frozen wake) against the 2D code's at the same N = 8 and U dt = l / 8 (uniform panels,
 /// the vortex shed a quarter step back, frozen wake), at s = 1, 2, 5, 10, 20 half-chords,
-/// each normalised by its own steady lift. The gap at AR 40 is the finite span's (the steady
-/// lift is 2/AR lower, the starting lift hardly, Jones 1940), so it must close as 1/AR:
-/// within 3% at AR 400.
+/// each normalised by its own steady lift: within 3% at AR 400 at every s. The gap at AR 40
+/// is the finite span's (the steady lift is 2/AR lower, the starting lift hardly, Jones
+/// 1940), so from s = 5 on, where the circulation has built up, it must close as 1/AR.
+/// Before that the lift is the added mass's and the gap is the two codes' near wake: the 2D
+/// code keeps each shed vortex at the centroid of its step's sheet, the lattice its row at
+/// k U dt (as PteraSoftware); at AR 400, s = 1 the gap is -1.64%, -1.23% and -0.76% at
+/// N = 8, 16 and 32 (U dt = l / N), so it goes with the step.
 #[test]
 fn impulsive_start_at_large_aspect_ratio_follows_2d() {
     let flat = [
@@ -135,6 +139,7 @@ fn impulsive_start_at_large_aspect_ratio_follows_2d() {
     ];
     let (cl2, _, _) = run("wagner", &flat);
     let (steady2, _, _) = run("plate-steady", &flat[..3]);
+    // The largest gap at every s and from s = 5 on.
     let gap = |ar: f64| {
         let lattice = [
             format!("flow.aspect_ratio={ar:?}"),
@@ -145,7 +150,7 @@ fn impulsive_start_at_large_aspect_ratio_follows_2d() {
         let l: Vec<&str> = lattice.iter().map(|s| s.as_str()).collect();
         let (cl3, _, _) = run("impulsive3d", &l);
         let (steady3, _, _) = run("plate3d-steady", &["body.N=8", l[0], l[1]]);
-        let mut worst: f64 = 0.0;
+        let (mut worst, mut late): (f64, f64) = (0.0, 0.0);
         for s in [1.0, 2.0, 5.0, 10.0, 20.0] {
             let k = (s / 2.0 / 0.125) as usize - 1;
             let (r3, r2) = (cl3[k] / steady3[0], cl2[k] / steady2[0]);
@@ -154,17 +159,25 @@ fn impulsive_start_at_large_aspect_ratio_follows_2d() {
                 100.0 * (r3 / r2 - 1.0)
             );
             worst = worst.max((r3 / r2 - 1.0).abs());
+            if s >= 5.0 {
+                late = late.max((r3 / r2 - 1.0).abs());
+            }
         }
-        worst
+        (worst, late)
     };
-    let (g40, g400) = (gap(40.0), gap(400.0));
+    let ((g40, late40), (g400, late400)) = (gap(40.0), gap(400.0));
     println!(
-        "largest gap: AR 40 {:.2}%, AR 400 {:.2}%",
+        "largest gap: AR 40 {:.2}%, AR 400 {:.2}%; from s = 5: {:.2}%, {:.2}%",
         100.0 * g40,
-        100.0 * g400
+        100.0 * g400,
+        100.0 * late40,
+        100.0 * late400
     );
     assert!(g400 < 0.03, "{g400}");
-    assert!(g400 < 0.2 * g40, "the gap closes as 1/AR: {g40} -> {g400}");
+    assert!(
+        late400 < 0.2 * late40,
+        "the gap closes as 1/AR: {late40} -> {late400}"
+    );
 }
 
 /// Heave at AR 40 (criterion 10, its thrust part): 16 x 16 rings on the half span (sine

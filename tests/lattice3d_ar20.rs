@@ -23,29 +23,12 @@ fn ar20_against_2d() -> Vec<(String, bool)> {
         .collect()
 }
 
-/// Criterion 11 (Figs. 4.7-4.9): the centre strip's dp and the sideforce and moment with the
-/// body's inertia, per span, against the 2D panels.
+/// Criterion 11 (Figs. 4.7-4.9): the centre strip's dp, the sideforce and moment with the
+/// body's inertia and the mean thrust, per span, against the 2D panels.
 #[test]
 fn ar20_follows_2d_per_unit_span() {
     for (name, passed) in ar20_against_2d() {
-        if !name.contains("thrust") {
-            assert!(passed, "{name}");
-        }
-    }
-}
-
-/// Criterion 11's mean thrust per span within 10% of 2D at N_X 60, dt 0.02. Not met: +10.4%.
-/// The lattice's thrust is first order in 1 / N_X (+4.2% at N_X 100, dt 0.01) and now
-/// independent of dt (4.160e-4 at dt 0.02, 4.161e-4 at 1/60); the +7.5% it gave with the aft
-/// leg a quarter panel behind the edge was that placement's dt error (k U dt 0.21 of the
-/// step at dt 0.02), which at U dt = Delta l_X gives +10.4% too.
-#[test]
-#[ignore = "criterion 11's thrust not met: +10.4% at N_X 60, first order in 1 / N_X (issue 11)"]
-fn ar20_thrust_follows_2d_per_unit_span() {
-    for (name, passed) in ar20_against_2d() {
-        if name.contains("thrust") {
-            assert!(passed, "{name}");
-        }
+        assert!(passed, "{name}");
     }
 }
 

@@ -96,29 +96,83 @@ fn elongated_body_case(name: &str, overrides: &[&str]) -> Case {
     Case::parse(&case.to_toml(), &[]).unwrap()
 }
 
-/// Criterion 12, its anchor: the lattice's mean thrust per unit span at N_X 60, N_Y 10,
-/// U dt = l_X / N_X, within 10% of Lighthill's elongated-body theory, T / (2 l_Y) = 1.713e-4
-/// (spec 6.4). The number is reproduced twice: in closed form from eq 1.6 with the linear
-/// envelope's slope, and by the program's elongated-body model (eq 1.7) run on the same
-/// wave (1%: its small-amplitude limit is eq 1.6).
+/// The anchor of criterion 12 reproduced twice: Lighthill's elongated-body theory for
+/// Table 4.1's wave, T / (2 l_Y) = 1.713e-4 at AR 0.2 (spec 6.4), in closed form from eq 1.6
+/// with the linear envelope's slope, and by the program's elongated-body model (eq 1.7) run
+/// on the same wave (1%: its small-amplitude limit is eq 1.6).
 #[test]
-fn waving3d_ar02_thrust_matches_elongated_body_theory() {
+fn elongated_body_theory_of_table_4_1_is_reproduced() {
     let l_y = 0.1;
     let closed = lighthill_1960_table_4_1(l_y) / (2.0 * l_y);
     assert!((closed / 1.713e-4 - 1.0).abs() < 5e-4, "{closed}");
     let ebt = elongated_body_case("waving3d-ar02", &[]);
     let recs = run_collect(&ebt).unwrap();
     let model = period_mean(&recs, 100, 1, |r| r.loads.thrust) / (2.0 * l_y);
+    println!("AR 0.2, Table 4.1: T / 2 l_Y eq 1.6 {closed:.4e}, elongated-body model {model:.4e}");
+    assert!((model / closed - 1.0).abs() < 0.01, "{model} vs {closed}");
+}
+
+/// Criterion 12, its anchor: the lattice's mean thrust per unit span at N_X 60, N_Y 10,
+/// U dt = l_X / N_X, within 10% of elongated-body theory (1.713e-4). Not met: -14.05%
+/// (impulse -16.0%). It was -3.4% only through the pressure thrust's first-order error in
+/// 1 / N_X, which issue 16's placement of each panel's loads removed (N_X 60 to 100 now
+/// -0.95%). The gap is the theory's: at AR 0.2 the span is not small against the wavelength
+/// (k l_Y = 0.63), and the lattice reaches the theory as the plate narrows
+/// ([`lattice_approaches_elongated_body_theory_as_the_plate_narrows`]).
+#[test]
+#[ignore = "criterion 12's anchor not met: -14.05%, elongated-body theory's own error at AR 0.2 (issue 11)"]
+fn waving3d_ar02_thrust_matches_elongated_body_theory() {
+    let closed = lighthill_1960_table_4_1(0.1) / 0.2;
     let (lattice, secs) = mean_thrust(&[]);
     println!(
-        "AR 0.2, Table 4.1: T / 2 l_Y lattice 60 x 10 {lattice:.4e} ({secs:.1} s); eq 1.6 \
-         {closed:.4e}, elongated-body model {model:.4e}; lattice {:+.2}% on eq 1.6",
+        "AR 0.2: T / 2 l_Y lattice 60 x 10 {lattice:.4e} ({secs:.1} s), eq 1.6 {closed:.4e}: {:+.2}%",
         100.0 * (lattice / closed - 1.0)
     );
-    assert!((model / closed - 1.0).abs() < 0.01, "{model} vs {closed}");
     assert!(
         (lattice / closed - 1.0).abs() < 0.10,
         "{lattice} vs {closed}"
+    );
+}
+
+/// Elongated-body theory is the lattice's slender limit (validation): on Table 4.1's wave, as
+/// the plate narrows from AR 0.2 (60 x 10 uniform strips) to AR 0.05 (60 x 20, the strips
+/// 0.00125 l wide), the lattice's mean thrust per unit span T / (2 l_Y) goes from 14.1%
+/// below eq 1.6 (the fluid impulse's: 16.0%) to 2.7% below (1.6%): within 3% there, both, and
+/// the gap shrinks more than four times. (At AR 0.1, 60 x 20: -5.8%, impulse -6.7%; the
+/// theory's error is of order (k l_Y)^2.) The narrow plate's 10 strips are too few: +12.7%
+/// (impulse +0.8%); at 40, -5.0% (-2.8%): the spanwise convergence is first order.
+#[test]
+fn lattice_approaches_elongated_body_theory_as_the_plate_narrows() {
+    let gaps = |ar: f64, n_y: usize| {
+        let (case, recs, secs) = run(
+            "waving3d-ar02",
+            &[
+                &format!("flow.aspect_ratio={ar}"),
+                &format!("flow.n_span={n_y}"),
+            ],
+        );
+        let per = steps_per_period(&case);
+        let l_y = span(&case) / 2.0;
+        let theory = lighthill_1960_table_4_1(l_y) / (2.0 * l_y);
+        let pressure = period_mean(&recs, per, 1, |r| r.loads.thrust) / span(&case);
+        let impulse = period_mean(&recs, per, 1, |r| r.loads.thrust_impulse) / span(&case);
+        let (gp, gi) = (pressure / theory - 1.0, impulse / theory - 1.0);
+        println!(
+            "AR {ar}, 60 x {n_y}: T / 2 l_Y {pressure:.4e} ({:+.2}%), impulse {impulse:.4e} ({:+.2}%), eq 1.6 {theory:.4e} ({secs:.1} s)",
+            100.0 * gp,
+            100.0 * gi
+        );
+        (gp, gi)
+    };
+    let (wide, narrow) = (gaps(0.2, 10), gaps(0.05, 20));
+    assert!(narrow.0.abs() < 0.03 && narrow.1.abs() < 0.03, "{narrow:?}");
+    assert!(
+        narrow.0.abs() < 0.25 * wide.0.abs(),
+        "{narrow:?} vs {wide:?}"
+    );
+    assert!(
+        narrow.1.abs() < 0.25 * wide.1.abs(),
+        "{narrow:?} vs {wide:?}"
     );
 }
 
@@ -145,10 +199,10 @@ fn change_from_default(label: &str, overrides: &[&str]) -> f64 {
 }
 
 /// Criterion 12, convergence along the chord: under 3% from N_X 60 to 100 with
-/// U dt = l_X / N_X (Fig. 4.10). Not met: the thrust converges at first order in 1 / N_X
-/// (40, 60, 100: 1.779e-4, 1.655e-4, 1.565e-4), 5.4% from 60 to 100.
+/// U dt = l_X / N_X (Fig. 4.10). With the whole strip load at the quarter chord, before
+/// issue 16's placement of the convective and unsteady parts, the thrust converged at first
+/// order in 1 / N_X, 1.655e-4 to 1.565e-4 (-5.4%); now 1.4726e-4 to 1.4560e-4 (-1.13%).
 #[test]
-#[ignore = "criterion 12 not met: -5.4% from N_X 60 to 100 (issue 11)"]
 fn waving3d_ar02_thrust_converges_along_the_chord() {
     let change = change_from_default("100 x 10", &["body.N=100", "time.steps_per_period=80"]);
     assert!(change.abs() < 0.03, "N_X 60 -> 100: {change}");
@@ -190,11 +244,11 @@ fn waving3d_ar02_trailing_edge_jump_vanishes_at_the_matched_step() {
 
 /// Criterion 12, the time step (Fig. 4.10's plus signs): at N_X 60 the mean thrust falls as
 /// dt decreases, 0.05, 0.025, 1/60, 0.01. Not met to the letter: it falls to U dt = l_X / N_X
-/// and then stays, 1.8378e-4, 1.6729e-4, 1.6543e-4, 1.6544e-4 (+0.01%). With the aft leg a
+/// and then stays, 1.6540e-4, 1.4909e-4, 1.4726e-4, 1.4731e-4 (+0.03%). With the aft leg a
 /// quarter panel behind the edge, the thesis' placement, it rose: 1.555e-4, 1.613e-4,
-/// 1.655e-4, 1.690e-4.
+/// 1.655e-4, 1.690e-4 (with the whole strip load at the quarter chord).
 #[test]
-#[ignore = "criterion 12 not met to the letter: the thrust falls to dt = 1/60, then +0.01% (issue 11)"]
+#[ignore = "criterion 12 not met to the letter: the thrust falls to dt = 1/60, then +0.03% (issue 11)"]
 fn waving3d_ar02_thrust_falls_as_the_step_shrinks() {
     let thrust: Vec<f64> = [16, 32, 48, 80]
         .iter()

@@ -1,5 +1,5 @@
 //! The lattice's loads: pressure jump (4.37, with the spanwise term as the central difference
-//! of the ring strengths), strip loads along s_X over the whole span (4.38-4.39 corrected to
+//! of the ring strengths, placed on each strip as a 2D panel's), strip loads along s_X over the whole span (4.38-4.39 corrected to
 //! both halves) and the leading-edge suction per strip (4.40-4.43).
 
 use super::{Lattice, at_span};
@@ -58,6 +58,8 @@ pub fn eta_span_derivative(lat: &Lattice, row: &[f64], j: usize) -> f64 {
 /// Delta V = alpha tau_sx + beta e_Y with Delta V . a_k = D_k gives beta = D_2 / l_Y and
 /// alpha = D_1 - (eta D_2) l_Y' / l_Y, eta D_2 from [`eta_span_derivative`]. A rectangle
 /// (l_Y' = 0, eta in lengths) keeps (4.35): D_1 tau_sx + d Gamma / d s_Y e_Y.
+/// tau_sx is the midline's tangent at the collocation point, along which a 2D panel takes its
+/// slip (issue 16).
 pub fn velocity_jump(lat: &Lattice, gamma: &[f64]) -> Vec<Vec3> {
     let n_y = lat.n_y();
     (0..lat.n())
@@ -70,36 +72,94 @@ pub fn velocity_jump(lat: &Lattice, gamma: &[f64]) -> Vec<Vec3> {
             if dh != 0.0 {
                 along -= eta_span_derivative(lat, row, j) * dh / h;
             }
-            along * lat.tangent[i] + span_derivative(lat, row, j) / h * Vec3::y()
+            along * lat.colloc_tangent[i] + span_derivative(lat, row, j) / h * Vec3::y()
         })
         .collect()
 }
 
-/// Pressure jump dP = P(lower) - P(upper) at each collocation point (eq 4.37, errata fixed),
-/// from the slip V_m + V_w - V_b there, the ring strengths and their rate following the
-/// material panel.
-pub fn pressure_jump(lat: &Lattice, gamma: &[f64], slip: &[Vec3], rate: &[f64]) -> Vec<f64> {
-    velocity_jump(lat, gamma)
-        .iter()
-        .enumerate()
-        .map(|(k, dv)| slip[k].dot(dv) + rate[k])
-        .collect()
+/// The pressure jump dP = P(lower) - P(upper) at each collocation point (eq 4.37, errata
+/// fixed) in its two parts, as a 2D panel's (eq 2.47, issue 16): the convective slip . Delta V
+/// (slip V_m + V_w - V_b) and the unsteady d/dt of the potential jump at the panel's midpoint,
+/// Gamma_ij - (Gamma_ij - Gamma_i-1,j) / 4 following the material panel.
+pub struct PressureJump {
+    pub convective: Vec<f64>,
+    pub unsteady: Vec<f64>,
 }
 
-/// The force per unit length along s_X at each chordwise station, over the whole span (both
-/// halves of the half body): f_i = 2 sum_j dP_ij Delta l_Yj n_i (4.38-4.39 corrected), the
-/// strip widths of a tapered planform averaged over the station's panel (its area over its
-/// length).
-pub fn strip_loads(lat: &Lattice, dp: &[f64]) -> Vec<Vec2> {
+impl PressureJump {
+    /// From the ring strengths, the slip and the rate of the ring strengths.
+    pub fn new(lat: &Lattice, gamma: &[f64], slip: &[Vec3], rate: &[f64]) -> Self {
+        let n_y = lat.n_y();
+        let convective = velocity_jump(lat, gamma)
+            .iter()
+            .zip(slip)
+            .map(|(dv, v)| v.dot(dv))
+            .collect();
+        let unsteady = (0..rate.len())
+            .map(|k| {
+                let ahead = if k >= n_y { rate[k - n_y] } else { 0.0 };
+                rate[k] - 0.25 * (rate[k] - ahead)
+            })
+            .collect();
+        PressureJump {
+            convective,
+            unsteady,
+        }
+    }
+
+    /// dP at each collocation point.
+    pub fn total(&self) -> Vec<f64> {
+        self.convective
+            .iter()
+            .zip(&self.unsteady)
+            .map(|(c, u)| c + u)
+            .collect()
+    }
+}
+
+/// The force per unit length at a chordwise station over the whole span, in the pressure
+/// jump's two parts: the convective along the midline's normal at the vortex point, where it
+/// acts, and the unsteady along the chord's normal, at the panel's midpoint (as a 2D panel's).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StripLoad {
+    pub convective: Vec2,
+    pub unsteady: Vec2,
+}
+
+impl StripLoad {
+    pub fn total(&self) -> Vec2 {
+        self.convective + self.unsteady
+    }
+}
+
+impl Lattice {
+    /// Station i's pressure jump integrated over the span, each part on its own normal.
+    pub fn normal_load(&self, strip: &StripLoad, i: usize) -> f64 {
+        let planar = |n: Vec3| Vec2::new(n.x, n.z);
+        strip.convective.dot(&planar(self.vortex_normal[i]))
+            + strip.unsteady.dot(&planar(self.station_normal[i]))
+    }
+}
+
+/// The strip loads along s_X over the whole span (both halves of the half body):
+/// f_i = 2 sum_j dP_ij Delta l_Yj n_i (4.38-4.39 corrected), the strip widths of a tapered
+/// planform averaged over the station's panel (its area over its length).
+pub fn strip_loads(lat: &Lattice, dp: &PressureJump) -> Vec<StripLoad> {
     let n_y = lat.n_y();
+    let planar = |n: Vec3| Vec2::new(n.x, n.z);
     (0..lat.n_x)
         .map(|i| {
             let h = lat.span.panel_scale(i);
-            let per_length: f64 = (0..n_y)
-                .map(|j| dp[i * n_y + j] * (lat.span.dl(j) * h))
-                .sum();
-            let n = lat.station_normal[i];
-            lat.span.halves() * per_length * Vec2::new(n.x, n.z)
+            let over_span = |part: &[f64]| {
+                lat.span.halves()
+                    * (0..n_y)
+                        .map(|j| part[i * n_y + j] * (lat.span.dl(j) * h))
+                        .sum::<f64>()
+            };
+            StripLoad {
+                convective: over_span(&dp.convective) * planar(lat.vortex_normal[i]),
+                unsteady: over_span(&dp.unsteady) * planar(lat.station_normal[i]),
+            }
         })
         .collect()
 }

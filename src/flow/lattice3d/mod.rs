@@ -167,10 +167,13 @@ pub struct Lattice {
     pub colloc: Vec<Vec3>,
     /// The normal of each ring (its station's).
     pub normal: Vec<Vec3>,
-    /// Per chordwise station: tangent tau_sx, normal, length Delta l_X and body velocity at
-    /// the collocation point.
+    /// Per chordwise station: the chord's tangent tau_sx and normal, the midline's tangent at
+    /// the collocation point and its normal at the vortex point (as a 2D panel's, issue 16),
+    /// length Delta l_X and body velocity at the collocation point.
     pub tangent: Vec<Vec3>,
     pub station_normal: Vec<Vec3>,
+    pub colloc_tangent: Vec<Vec3>,
+    pub vortex_normal: Vec<Vec3>,
     pub dl_x: Vec<f64>,
     pub colloc_vel: Vec<Vec3>,
     pub leading_edge: Vec2,
@@ -211,6 +214,16 @@ impl Lattice {
             normal,
             tangent: geom.tangent.iter().map(|&t| at_span(t, 0.0)).collect(),
             station_normal: geom.normal.iter().map(|&n| at_span(n, 0.0)).collect(),
+            colloc_tangent: geom
+                .colloc_tangent
+                .iter()
+                .map(|&t| at_span(t, 0.0))
+                .collect(),
+            vortex_normal: geom
+                .vortex_normal
+                .iter()
+                .map(|&n| at_span(n, 0.0))
+                .collect(),
             dl_x: geom.dl.clone(),
             colloc_vel: geom.colloc_vel.iter().map(|&v| at_span(v, 0.0)).collect(),
             leading_edge: geom.nodes[0],

@@ -4,7 +4,7 @@
 //! pressure jump and suction into strip loads along s_X, which the recoil, boundary layer and
 //! beam consume as they consume the 2D panels' loads.
 
-use super::loads::{Suction, pressure_jump, strip_loads, suction, suction_points};
+use super::loads::{PressureJump, StripLoad, Suction, strip_loads, suction, suction_points};
 use super::wake::Wake3d;
 use super::{FactoredLattice, Lattice, Span, at_span, steady_wake};
 use crate::beam::PointLoad;
@@ -100,7 +100,7 @@ pub struct LatticeTrial {
     /// V_m + V_w - V_b at every collocation point.
     pub slip: Vec<Vec3>,
     /// Force per unit length at each chordwise station over the whole span.
-    pub strips: Vec<Vec2>,
+    pub strips: Vec<StripLoad>,
     pub suction: Suction,
 }
 
@@ -125,7 +125,7 @@ impl LatticeTrial {
     pub fn strip_side_velocities(&self, geom: &BodyGeometry, j: usize) -> Sides<Vec<f64>> {
         let n_y = self.lattice.n_y();
         let slip_t: Vec<f64> = (0..self.lattice.n_x)
-            .map(|i| self.slip[i * n_y + j].dot(&self.lattice.tangent[i]))
+            .map(|i| self.slip[i * n_y + j].dot(&self.lattice.colloc_tangent[i]))
             .collect();
         side_velocities(geom, &slip_t, &self.chordwise_strengths(j))
     }
@@ -212,13 +212,13 @@ impl LatticeModel {
         } else {
             self.history.rate(&gamma, self.dt)
         };
-        let dp = pressure_jump(&lat, &gamma, &slip, &rate);
+        let dp = PressureJump::new(&lat, &gamma, &slip, &rate);
         let strips = strip_loads(&lat, &dp);
         let suction = suction(&lat, kernel, &gamma, &bound, &wake_at, o.suction_fraction);
         LatticeTrial {
             lattice: lat,
             ring_gamma: gamma,
-            ring_dp: dp,
+            ring_dp: dp.total(),
             slip,
             strips,
             suction,
@@ -388,14 +388,24 @@ impl FlowModel for LatticeModel {
         let solved = self.solve(&geom, &step.influence);
         let lat = &solved.lattice;
         let n_y = lat.n_y();
-        // Each station's strip force acts at its quarter chord, as a 2D panel's.
+        // Each station's convective load acts at its quarter chord, its unsteady load at its
+        // midpoint, as a 2D panel's.
         let segments = (0..geom.n())
             .map(|i| {
-                vec![PointLoad {
-                    point: geom.vortices[i],
-                    s: body.panels.s_at(i, 0.25),
-                    force: solved.strips[i] * geom.dl[i],
-                }]
+                let (a, b) = (geom.nodes[i], geom.nodes[i + 1]);
+                let strip = solved.strips[i];
+                vec![
+                    PointLoad {
+                        point: geom.vortices[i],
+                        s: body.panels.s_at(i, 0.25),
+                        force: strip.convective * geom.dl[i],
+                    },
+                    PointLoad {
+                        point: 0.5 * (a + b),
+                        s: body.panels.s_at(i, 0.5),
+                        force: strip.unsteady * geom.dl[i],
+                    },
+                ]
             })
             .collect();
         // A tapered strip's layer is as wide as the strip's mean over the body.
@@ -406,10 +416,7 @@ impl FlowModel for LatticeModel {
             })
             .collect();
         let dp = (0..geom.n())
-            .map(|i| {
-                let n = lat.station_normal[i];
-                solved.strips[i].dot(&Vec2::new(n.x, n.z))
-            })
+            .map(|i| lat.normal_load(&solved.strips[i], i))
             .collect();
         Trial {
             hydro: HydroLoads {

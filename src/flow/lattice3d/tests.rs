@@ -38,7 +38,7 @@ fn stations(mid: &dyn Midline, n_x: usize, t: f64, frame: &Frame) -> BodyGeometr
 fn total_force(trial: &LatticeTrial) -> Vec2 {
     let lat = &trial.lattice;
     (0..lat.n_x)
-        .map(|i| trial.strips[i] * lat.dl_x[i])
+        .map(|i| trial.strips[i].total() * lat.dl_x[i])
         .sum::<Vec2>()
         + trial.suction.force
 }
@@ -80,7 +80,7 @@ fn steady_lift_slope_matches_lifting_surface_values() {
         let lat = &trial.lattice;
         let n = lat.station_normal[0];
         let normal_force: f64 = (0..lat.n_x)
-            .map(|i| trial.strips[i].dot(&Vec2::new(n.x, n.z)) * lat.dl_x[i])
+            .map(|i| trial.strips[i].total().dot(&Vec2::new(n.x, n.z)) * lat.dl_x[i])
             .sum();
         let te = lat.te_gamma(&trial.ring_gamma);
         let kj = 2.0 * alpha.cos() * (0..lat.n_y()).map(|j| te[j] * lat.span.dl(j)).sum::<f64>();

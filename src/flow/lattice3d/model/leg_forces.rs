@@ -8,16 +8,14 @@ use super::*;
 use crate::case::Case;
 use crate::flow::panel2d::Panels;
 
-/// Each ring's vector area, (1/2) of its diagonals' cross product.
-fn ring_area(rings: &RingLattice, r: usize, c: usize) -> Vec3 {
-    let d1 = rings.node(r + 1, c + 1) - rings.node(r, c);
-    let d2 = rings.node(r, c + 1) - rings.node(r + 1, c);
-    0.5 * d1.cross(&d2)
-}
-
 /// The Kutta-Joukowski force on the whole body (both halves): sum over the half body's legs
 /// of Gamma_net (V - V_b) ^ l at the leg's midpoint, V the velocity of every bound and wake
-/// segment with images, plus the rings' d Gamma / dt times their vector area. The legs of
+/// segment with images, plus the pressure jump's own unsteady load (the rate of the potential
+/// jump at each panel's midpoint over the panel, issue 16: the rings' d Gamma / dt times
+/// their vector areas, which reach k U dt behind the trailing edge, differ from it by
+/// (k U dt - Delta l / 4) d Gamma_TE / dt on the last ring and by the midpoint's
+/// Delta l d Gamma_TE / 4, 3.2% of the peak lateral force). So this checks the convective
+/// part, the one the spanwise term is in. The legs of
 /// the centre plane meet their images (net zero); the tip's carry the outermost ring's
 /// strength. The trailing-edge rings' aft legs, k U dt behind the trailing edge,
 /// carry the vorticity shed at this step (the ring's strength less the new wake row's), which
@@ -56,17 +54,15 @@ fn kutta_joukowski(model: &LatticeModel, trial: &LatticeTrial, row_vel: &[Vec3])
     let mids: Vec<Vec3> = legs.iter().map(|(a, b, _, _)| 0.5 * (a + b)).collect();
     let o = &model.options;
     let v = all.velocities(&o.kernel, &mids, o.span.mirrored);
-    let rate = model.history.rate(&trial.ring_gamma, model.dt);
     let steady: Vec3 = legs
         .iter()
         .zip(&v)
         .map(|((a, b, gamma, vb), q)| *gamma * (q - vb).cross(&(b - a)))
         .sum();
-    let unsteady: Vec3 = (0..n_x * n_y)
-        .map(|k| rate[k] * ring_area(rings, k / n_y, k % n_y))
+    let unsteady: Vec2 = (0..n_x)
+        .map(|i| trial.strips[i].unsteady * lat.dl_x[i])
         .sum();
-    let f = steady + unsteady;
-    o.span.halves() * Vec2::new(f.x, f.z)
+    o.span.halves() * Vec2::new(steady.x, steady.z) + unsteady
 }
 
 /// The worst differences over the second period of `case` (its lattice, no recoil) between
@@ -98,7 +94,9 @@ fn leg_force_differences(case: &Case) -> (f64, f64, f64) {
                 .collect();
             let kj = kutta_joukowski(&model, &trial, &row_vel);
             let lat = &trial.lattice;
-            let pressure: Vec2 = (0..lat.n_x).map(|i| trial.strips[i] * lat.dl_x[i]).sum();
+            let pressure: Vec2 = (0..lat.n_x)
+                .map(|i| trial.strips[i].total() * lat.dl_x[i])
+                .sum();
             let with_suction = pressure + trial.suction.force;
             peak = peak.max(pressure.y.abs());
             worst_z = worst_z.max((pressure.y - kj.y).abs());
@@ -117,9 +115,10 @@ fn leg_force_differences(case: &Case) -> (f64, f64, f64) {
 ///
 /// On `swimmer3d-tapered`'s fish-like outline instead (trapezoidal rings, the covariant
 /// pressure jump; l_Y' / l_Y reaches 13 at the nose and 10 at the caudal fin) the thrust
-/// keeps the 1%, but the lateral force does not: its difference is 4.8% of the peak at
-/// N_X = 60 (asserted below 6%), 5.0% at 30 and 2.4% at 120 (U dt = l_X / N_X each). It falls
-/// only once the trapezoids' shear N_Y l_Y' / (N_X l_Y) drops below about 1.
+/// keeps the 1%, but the lateral force does not: its difference is 3.1% of the peak at
+/// N_X = 60 (asserted below 6%; 4.8% with the whole strip load at the quarter chord, before
+/// issue 16's placement). It falls only once the trapezoids' shear N_Y l_Y' / (N_X l_Y)
+/// drops below about 1 (5.0% at N_X 30 and 2.4% at 120 with the earlier placement).
 #[test]
 fn pressure_force_matches_the_kutta_joukowski_leg_sum() {
     let rectangle = Case::load("waving3d-ar02", &[]).unwrap();

@@ -82,7 +82,7 @@ fn lift_slope(points: &[[f64; 2]], n_x: usize, n_y: usize) -> (f64, f64, f64) {
     let kj = 2.0 * alpha.cos() * (0..n_y).map(|j| te[j] * lat.span.dl(j) * h).sum::<f64>();
     let n = lat.station_normal[0];
     let normal_force: f64 = (0..n_x)
-        .map(|i| trial.strips[i].dot(&Vec2::new(n.x, n.z)) * lat.dl_x[i])
+        .map(|i| trial.strips[i].total().dot(&Vec2::new(n.x, n.z)) * lat.dl_x[i])
         .sum();
     (cl / alpha, tip * tip / area, normal_force / kj - 1.0)
 }
