@@ -262,8 +262,8 @@ fn waving3d_ar02_thrust_falls_as_the_step_shrinks() {
 }
 
 /// The time step's convergence at N_X 60: from U dt = l_X / N_X (48 steps a period) to
-/// 0.6 l_X / N_X (80) the mean thrust changes by under 0.5% (+0.01%) and the last centreline
-/// ring's |dp| stays within 10% of the peak (0.052, 0.060). With the trailing-edge rings' aft
+/// 0.6 l_X / N_X (80) the mean thrust changes by under 0.5% (+0.03%) and the last centreline
+/// ring's |dp| stays within 10% of the peak (0.049, 0.057). With the trailing-edge rings' aft
 /// leg a quarter panel behind the edge instead of k U dt, 2.2% and 0.099: the thesis' need
 /// for U dt = Delta l_X (4.47) was that placement's (spec section 1's reading).
 #[test]

@@ -71,7 +71,7 @@ impl LatticeOptions {
     /// quarter of the last panel, the thesis' and the spec's choice, is the same only at
     /// U dt = Delta l_X: at other steps it is the row's quarter point only by accident, and the
     /// thrust then moves with dt (`waving3d-ar02` at N_X 60: +2.2% from U dt = l_X / 60 to
-    /// l_X / 100, +0.01% with k U dt) and the trailing-edge pressure jump stays large off the
+    /// l_X / 100, +0.03% with k U dt) and the trailing-edge pressure jump stays large off the
     /// matched step (18% of the peak at U dt = 3 Delta l_X, 8% with k U dt). The steady
     /// problem's horseshoes keep the quarter panel, where the lumped vortex gives the plate's
     /// lift.
