@@ -346,9 +346,10 @@ fn completes_with_a_periodic_thrust(run_name: &str, overrides: &[&str]) {
     assert!(change.abs() < 0.01, "{last} vs {before}");
 }
 
-/// The 3D treecode in a whole run: `swimmer3d-large` (free wake, 4,975 wake segments at the
-/// end, past the tree's threshold from about step 32) with the tree gives the last period's mean
-/// thrust of the direct sum throughout within 0.1%.
+/// The 3D treecode in a whole run: `swimmer3d-large` (free wake, 4,200 wake segments at the
+/// end) with the tree gives the last period's mean thrust of the direct sum throughout within
+/// 0.1% (+6.2e-4). The fluid impulse's thrust does not agree that way: the free wake's own
+/// impulse is not resolved on this case (issue 11's note).
 #[test]
 fn swimmer3d_large_thrust_with_the_tree_matches_the_direct_sum() {
     let (case, tree, tree_secs) = run("swimmer3d-large", &[]);
