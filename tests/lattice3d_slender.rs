@@ -373,6 +373,38 @@ fn swimmer3d_large_thrust_with_the_tree_matches_the_direct_sum() {
     assert!(difference.abs() < 1e-3, "{with} vs {without}");
 }
 
+/// A finite wake core (`wake.core_radius`) smooths only the interactions with the wake, not
+/// the body's rings on the body: on `swimmer3d-large` (strips 0.0067 wide) the first step,
+/// before any wake row is committed, has the default's ring strengths to rounding with a
+/// core of 0.02 (the diverging run of one kernel for both: its mean thrust was 1.2e6), and
+/// with 0.01 the last period's mean thrust is the default's within 1%.
+#[test]
+fn a_wake_core_leaves_the_body_kernel_alone() {
+    let (case, plain, _) = run("swimmer3d-large", &[]);
+    let (_, wide, _) = run("swimmer3d-large", &["wake.core_radius=0.02"]);
+    let (_, cored, _) = run("swimmer3d-large", &["wake.core_radius=0.01"]);
+    let first = |r: &[StepRecord]| r[0].loads.ring_gamma.clone();
+    let (a, b) = (first(&plain), first(&wide));
+    let peak = a.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+    let diff = a
+        .iter()
+        .zip(&b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    let per = steps_per_period(&case);
+    let mean = |r: &[StepRecord]| period_mean(r, per, 1, |x| x.loads.thrust);
+    let (t0, t1, t2) = (mean(&plain), mean(&cored), mean(&wide));
+    println!(
+        "swimmer3d-large, first step's rings with a wake core of 0.02: {:.1e} of the peak; \
+         mean thrust {t0:.5e}, core 0.01 {t1:.5e} ({:+.2}%), core 0.02 {t2:.5e} ({:+.2}%)",
+        diff / peak,
+        100.0 * (t1 / t0 - 1.0),
+        100.0 * (t2 / t0 - 1.0)
+    );
+    assert!(diff < 1e-12 * peak, "{diff} vs {peak}");
+    assert!(t2.is_finite() && t2.abs() < 10.0 * t0.abs(), "{t2} vs {t0}");
+    assert!((t1 / t0 - 1.0).abs() < 0.01, "{t1} vs {t0}");
+}
+
 /// The recoil of Table 4.2's wave at AR 0.2: the body's mass 0.065 per unit span over the
 /// span 0.2 (Section 4.6.1's scaling), lateral recoil (R, Theta) from t = T, three periods,
 /// the step switching from 0.1 to 0.025 at 2T (the recoil on across it).

@@ -24,10 +24,24 @@ use crate::recoil::TrialFrame;
 use crate::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
+/// The largest core radius of the body's own rings: whatever `wake.core_radius` is, the
+/// influence matrix and the bound rings' velocities on the body keep the segment law down to
+/// this cut-off (K&P's core "as small as the computer truncation error"), and a finite core
+/// smooths only what the wake induces and what is induced on it (spec section 2: a smooth
+/// core for wake-body and wake-wake interactions). With one kernel for both, a wake core of
+/// swimmer3d-large's panel size (0.02 against strips 0.0067 wide) smoothed the body's own
+/// matrix and the run diverged (mean thrust 1.2e6).
+pub const BODY_CORE_RADIUS: f64 = 1e-6;
+
 /// What a lattice run is set up with.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LatticeOptions {
+    /// The kernel of the body's rings on the body.
     pub kernel: Kernel,
+    /// The kernel of every interaction with the wake (wake on body, body and wake on wake);
+    /// None in checkpoints older than it, which used `kernel` for both.
+    #[serde(default)]
+    pub wake_kernel: Option<Kernel>,
     pub span: Span,
     pub speed: f64,
     /// The steady problem: horseshoes behind the trailing edge, no shedding.
@@ -65,6 +79,11 @@ pub struct LatticeModel {
 }
 
 impl LatticeOptions {
+    /// The kernel of every interaction with the wake.
+    pub fn wake_kernel(&self) -> Kernel {
+        self.wake_kernel.unwrap_or(self.kernel)
+    }
+
     /// How far behind the trailing edge the trailing-edge rings' aft leg stands at a step
     /// `dt`: k U dt, the 2D panels' lumped-vortex rule for the wake row the step sheds, a ring
     /// U dt long whose front leg stands a quarter of it behind the edge (issue 11's note). A
@@ -155,7 +174,11 @@ impl LatticeModel {
             .expect("a validated lattice case has flow.n_span and a half span");
         Self::new(
             LatticeOptions {
-                kernel: case.kernel(),
+                kernel: Kernel {
+                    radius: case.wake.core_radius.min(BODY_CORE_RADIUS),
+                    ..case.kernel()
+                },
+                wake_kernel: Some(case.kernel()),
                 span,
                 speed: case.speed(),
                 steady: case.is_steady(),
@@ -187,12 +210,13 @@ impl LatticeModel {
     pub fn solve(&self, geom: &BodyGeometry, influence: &FactoredLattice) -> LatticeTrial {
         let o = &self.options;
         let (kernel, images) = (&o.kernel, o.span.mirrored);
+        let wake_kernel = o.wake_kernel();
         let lat = Lattice::new(geom, &o.span, o.te_offset(geom, self.dt));
         let at = suction_points(&lat, o.suction_fraction);
         // The wake's velocities at the collocation points, then at the suction points.
         let targets = [&lat.colloc[..], &at[..]].concat();
         let induced = |wake: &Segments| {
-            let mut v = treecode3d::velocities(kernel, wake, &targets, images, o.tree_from);
+            let mut v = treecode3d::velocities(&wake_kernel, wake, &targets, images, o.tree_from);
             let at_suction = v.split_off(lat.colloc.len());
             (v, at_suction)
         };
@@ -249,13 +273,15 @@ impl LatticeModel {
                 .shed(lat.te_nodes(), lat.te_gamma(&trial.ring_gamma));
             if o.rollup {
                 let nodes = self.wake.nodes().to_vec();
-                let from_body =
-                    lat.segments(&trial.ring_gamma)
-                        .velocities(&o.kernel, &nodes, o.span.mirrored);
+                let from_body = lat.segments(&trial.ring_gamma).velocities(
+                    &o.wake_kernel(),
+                    &nodes,
+                    o.span.mirrored,
+                );
                 // The committed wake: its newest row ends on the trailing edge just shed.
                 let (rows, gamma) = self.wake.lattice(None);
                 let from_wake = treecode3d::velocities(
-                    &o.kernel,
+                    &o.wake_kernel(),
                     &rows.segments(&gamma),
                     &nodes,
                     o.span.mirrored,
@@ -512,7 +538,7 @@ impl FlowModel for LatticeModel {
             for (j, &g) in te_gamma.iter().enumerate() {
                 free.push(te[j + 1], te[j], g);
             }
-            let u = all.velocities(&o.kernel, &free.midpoints(), images);
+            let u = all.velocities(&o.wake_kernel(), &free.midpoints(), images);
             let (force, moment) = free.kutta_joukowski(&u);
             let halves = o.span.halves();
             impulse.flux = -halves * Vec2::new(force.x, force.z);
@@ -526,12 +552,13 @@ impl FlowModel for LatticeModel {
     }
 
     /// The velocity in the centre plane Y = 0 at the X-Z points (the body's and the wake's
-    /// segments by the treecode past its threshold).
+    /// segments by the treecode past its threshold, with the wake's kernel: the velocity a
+    /// wake node there would move with).
     fn induced_velocity(&self, points: &[Vec2]) -> Option<Vec<Vec2>> {
         let segs = self.committed_segments();
         let at: Vec<Vec3> = points.iter().map(|&p| at_span(p, 0.0)).collect();
         let o = &self.options;
-        let v = treecode3d::velocities(&o.kernel, &segs, &at, o.span.mirrored, o.tree_from);
+        let v = treecode3d::velocities(&o.wake_kernel(), &segs, &at, o.span.mirrored, o.tree_from);
         Some(v.iter().map(|q| Vec2::new(q.x, q.z)).collect())
     }
 }

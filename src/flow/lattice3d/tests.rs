@@ -17,6 +17,7 @@ const KERNEL: Kernel = Kernel {
 fn options(span: Span, steady: bool, rollup: bool) -> LatticeOptions {
     LatticeOptions {
         kernel: KERNEL,
+        wake_kernel: None,
         span,
         speed: 1.0,
         steady,
