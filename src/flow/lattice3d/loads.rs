@@ -119,16 +119,19 @@ impl PressureJump {
 
 /// The force per unit length at a chordwise station over the whole span, in the pressure
 /// jump's two parts: the convective along the midline's normal at the vortex point, where it
-/// acts, and the unsteady along the chord's normal, at the panel's midpoint (as a 2D panel's).
+/// acts, and the unsteady along the chord's normal, at the panel's midpoint (as a 2D panel's);
+/// and a tapered planform's side-edge suction ([`side_edge_suction`]), at the collocation
+/// point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StripLoad {
     pub convective: Vec2,
     pub unsteady: Vec2,
+    pub edge: Vec2,
 }
 
 impl StripLoad {
     pub fn total(&self) -> Vec2 {
-        self.convective + self.unsteady
+        self.convective + self.unsteady + self.edge
     }
 }
 
@@ -159,7 +162,77 @@ pub fn strip_loads(lat: &Lattice, dp: &PressureJump) -> Vec<StripLoad> {
             StripLoad {
                 convective: over_span(&dp.convective) * planar(lat.vortex_normal[i]),
                 unsteady: over_span(&dp.unsteady) * planar(lat.station_normal[i]),
+                edge: Vec2::zeros(),
             }
+        })
+        .collect()
+}
+
+/// The side edges' chordwise legs of station i (none on a rectangle): their ends, as the
+/// lattice's node columns, and their net strengths (the outermost ring's, for the left edge of
+/// a full span its negative).
+fn side_edges(lat: &Lattice, gamma: &[f64], i: usize) -> Vec<(Vec3, Vec3, f64)> {
+    let n_y = lat.n_y();
+    let leg = |c: usize, g: f64| (lat.rings.node(i, c), lat.rings.node(i + 1, c), g);
+    let mut legs = vec![leg(n_y, gamma[i * n_y + n_y - 1])];
+    if !lat.span.mirrored {
+        legs.push(leg(0, -gamma[i * n_y]));
+    }
+    legs
+}
+
+/// The midpoints of the side edges' legs of every station, where [`side_edge_suction`] needs
+/// the wake's velocity; empty on a rectangle.
+pub fn side_edge_points(lat: &Lattice, gamma_len: usize) -> Vec<Vec3> {
+    if lat.span.taper.is_none() {
+        return Vec::new();
+    }
+    let zeros = vec![0.0; gamma_len];
+    (0..lat.n_x)
+        .flat_map(|i| side_edges(lat, &zeros, i))
+        .map(|(a, b, _)| 0.5 * (a + b))
+        .collect()
+}
+
+/// A tapered planform's side-edge suction per unit length at each station, over the whole
+/// body: the in-surface component, normal to the edge, of the Kutta-Joukowski force
+/// Gamma (V - V_b) ^ l on each side edge's chordwise leg (V from every bound segment but the
+/// leg's own, images kept, plus `wake_velocity` at [`side_edge_points`]). The pressure jump (4.37) is normal to
+/// the surface, so it has no part of the force that the flow round a slanted side edge puts in
+/// the plane; the leading edge's is the suction (4.40-4.43). A rectangle's side edges are
+/// streamwise and that force is spanwise (it cancels with the image): zero. On
+/// `swimmer3d-tapered`'s outline with Table 4.1's wave, the pressure thrust without it is
+/// 14% below the fluid impulse's.
+pub fn side_edge_suction(
+    lat: &Lattice,
+    kernel: &Kernel,
+    gamma: &[f64],
+    bound: &Segments,
+    wake_velocity: &[Vec3],
+) -> Vec<Vec2> {
+    let points = side_edge_points(lat, gamma.len());
+    if points.is_empty() {
+        return vec![Vec2::zeros(); lat.n_x];
+    }
+    let v = bound.velocities(kernel, &points, lat.span.mirrored);
+    let mut k = 0;
+    (0..lat.n_x)
+        .map(|i| {
+            let n = lat.normal[i * lat.n_y()];
+            let mut f = Vec3::zeros();
+            for (a, b, g) in side_edges(lat, gamma, i) {
+                let l = b - a;
+                let across = n.cross(&l).normalize();
+                // Without the leg's own segment: on its own line the kernel gives rounding
+                // noise of order eps / r_c^2, which stalled the recoil's Newton iterations.
+                let mut own = Segments::default();
+                own.push(a, b, g);
+                let v_m = v[k] - own.velocity(kernel, points[k], false);
+                let kj = g * (v_m + wake_velocity[k] - lat.colloc_vel[i]).cross(&l);
+                f += kj.dot(&across) * across;
+                k += 1;
+            }
+            lat.span.halves() * Vec2::new(f.x, f.z) / lat.dl_x[i]
         })
         .collect()
 }

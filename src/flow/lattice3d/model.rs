@@ -4,7 +4,10 @@
 //! pressure jump and suction into strip loads along s_X, which the recoil, boundary layer and
 //! beam consume as they consume the 2D panels' loads.
 
-use super::loads::{PressureJump, StripLoad, Suction, strip_loads, suction, suction_points};
+use super::loads::{
+    PressureJump, StripLoad, Suction, side_edge_points, side_edge_suction, strip_loads, suction,
+    suction_points,
+};
 use super::wake::Wake3d;
 use super::{FactoredLattice, Lattice, Span, at_span, steady_wake};
 use crate::beam::PointLoad;
@@ -213,17 +216,20 @@ impl LatticeModel {
         let wake_kernel = o.wake_kernel();
         let lat = Lattice::new(geom, &o.span, o.te_offset(geom, self.dt));
         let at = suction_points(&lat, o.suction_fraction);
-        // The wake's velocities at the collocation points, then at the suction points.
-        let targets = [&lat.colloc[..], &at[..]].concat();
+        let edges = side_edge_points(&lat, lat.n());
+        // The wake's velocities at the collocation points, the suction points and the side
+        // edges.
+        let targets = [&lat.colloc[..], &at[..], &edges[..]].concat();
         let induced = |wake: &Segments| {
             let mut v = treecode3d::velocities(&wake_kernel, wake, &targets, images, o.tree_from);
-            let at_suction = v.split_off(lat.colloc.len());
-            (v, at_suction)
+            let mut at_suction = v.split_off(lat.colloc.len());
+            let at_edges = at_suction.split_off(at.len());
+            (v, at_suction, at_edges)
         };
-        let (mut wake_vel, mut wake_at) = induced(&self.wake_segments(&lat, None));
+        let (mut wake_vel, mut wake_at, mut wake_edges) = induced(&self.wake_segments(&lat, None));
         let gamma = influence.solve(&lat, &wake_vel);
         if o.steady {
-            (wake_vel, wake_at) = induced(&self.wake_segments(&lat, Some(&gamma)));
+            (wake_vel, wake_at, wake_edges) = induced(&self.wake_segments(&lat, Some(&gamma)));
         }
         let bound = lat.segments(&gamma);
         let v_m = bound.velocities(kernel, &lat.colloc, images);
@@ -237,7 +243,11 @@ impl LatticeModel {
             self.history.rate(&gamma, self.dt)
         };
         let dp = PressureJump::new(&lat, &gamma, &slip, &rate);
-        let strips = strip_loads(&lat, &dp);
+        let mut strips = strip_loads(&lat, &dp);
+        let edge = side_edge_suction(&lat, kernel, &gamma, &bound, &wake_edges);
+        for (strip, e) in strips.iter_mut().zip(edge) {
+            strip.edge = e;
+        }
         let suction = suction(&lat, kernel, &gamma, &bound, &wake_at, o.suction_fraction);
         LatticeTrial {
             lattice: lat,
@@ -420,7 +430,7 @@ impl FlowModel for LatticeModel {
             .map(|i| {
                 let (a, b) = (geom.nodes[i], geom.nodes[i + 1]);
                 let strip = solved.strips[i];
-                vec![
+                let mut loads = vec![
                     PointLoad {
                         point: geom.vortices[i],
                         s: body.panels.s_at(i, 0.25),
@@ -431,7 +441,17 @@ impl FlowModel for LatticeModel {
                         s: body.panels.s_at(i, 0.5),
                         force: strip.unsteady * geom.dl[i],
                     },
-                ]
+                ];
+                // A tapered planform's side-edge suction, at the legs' midpoints (the
+                // collocation point's arc length).
+                if lat.span.taper.is_some() {
+                    loads.push(PointLoad {
+                        point: geom.colloc[i],
+                        s: body.panels.s_at(i, 0.75),
+                        force: strip.edge * geom.dl[i],
+                    });
+                }
+                loads
             })
             .collect();
         // A tapered strip's layer is as wide as the strip's mean over the body.
