@@ -168,29 +168,30 @@ pub fn strip_loads(lat: &Lattice, dp: &PressureJump) -> Vec<StripLoad> {
         .collect()
 }
 
-/// The side edges' chordwise legs of station i (none on a rectangle): their ends, as the
-/// lattice's node columns, and their net strengths (the outermost ring's, for the left edge of
-/// a full span its negative).
-fn side_edges(lat: &Lattice, gamma: &[f64], i: usize) -> Vec<(Vec3, Vec3, f64)> {
+/// The side edges' chordwise legs of station i: their ends, as the lattice's node columns,
+/// and the ring whose strength each carries with its sign (the outermost ring's, for the left
+/// edge of a full span its negative).
+fn side_edges(lat: &Lattice, i: usize) -> Vec<(Vec3, Vec3, usize, f64)> {
     let n_y = lat.n_y();
-    let leg = |c: usize, g: f64| (lat.rings.node(i, c), lat.rings.node(i + 1, c), g);
-    let mut legs = vec![leg(n_y, gamma[i * n_y + n_y - 1])];
+    let leg = |c: usize, ring: usize, sign: f64| {
+        (lat.rings.node(i, c), lat.rings.node(i + 1, c), ring, sign)
+    };
+    let mut legs = vec![leg(n_y, i * n_y + n_y - 1, 1.0)];
     if !lat.span.mirrored {
-        legs.push(leg(0, -gamma[i * n_y]));
+        legs.push(leg(0, i * n_y, -1.0));
     }
     legs
 }
 
 /// The midpoints of the side edges' legs of every station, where [`side_edge_suction`] needs
 /// the wake's velocity; empty on a rectangle.
-pub fn side_edge_points(lat: &Lattice, gamma_len: usize) -> Vec<Vec3> {
+pub fn side_edge_points(lat: &Lattice) -> Vec<Vec3> {
     if lat.span.taper.is_none() {
         return Vec::new();
     }
-    let zeros = vec![0.0; gamma_len];
     (0..lat.n_x)
-        .flat_map(|i| side_edges(lat, &zeros, i))
-        .map(|(a, b, _)| 0.5 * (a + b))
+        .flat_map(|i| side_edges(lat, i))
+        .map(|(a, b, _, _)| 0.5 * (a + b))
         .collect()
 }
 
@@ -210,7 +211,7 @@ pub fn side_edge_suction(
     bound: &Segments,
     wake_velocity: &[Vec3],
 ) -> Vec<Vec2> {
-    let points = side_edge_points(lat, gamma.len());
+    let points = side_edge_points(lat);
     if points.is_empty() {
         return vec![Vec2::zeros(); lat.n_x];
     }
@@ -220,8 +221,8 @@ pub fn side_edge_suction(
         .map(|i| {
             let n = lat.normal[i * lat.n_y()];
             let mut f = Vec3::zeros();
-            for (a, b, g) in side_edges(lat, gamma, i) {
-                let l = b - a;
+            for (a, b, ring, sign) in side_edges(lat, i) {
+                let (l, g) = (b - a, sign * gamma[ring]);
                 let across = n.cross(&l).normalize();
                 // Without the leg's own segment: on its own line the kernel gives rounding
                 // noise of order eps / r_c^2, which stalled the recoil's Newton iterations.

@@ -216,7 +216,7 @@ impl LatticeModel {
         let wake_kernel = o.wake_kernel();
         let lat = Lattice::new(geom, &o.span, o.te_offset(geom, self.dt));
         let at = suction_points(&lat, o.suction_fraction);
-        let edges = side_edge_points(&lat, lat.n());
+        let edges = side_edge_points(&lat);
         // The wake's velocities at the collocation points, the suction points and the side
         // edges.
         let targets = [&lat.colloc[..], &at[..], &edges[..]].concat();
