@@ -1,6 +1,7 @@
 //! The lattice's loads: pressure jump (4.37, with the spanwise term as the central difference
-//! of the ring strengths, placed on each strip as a 2D panel's), strip loads along s_X over the whole span (4.38-4.39 corrected to
-//! both halves) and the leading-edge suction per strip (4.40-4.43).
+//! of the ring strengths, placed on each strip as a 2D panel's), strip loads along s_X over
+//! the whole span (4.38-4.39 corrected to both halves), the leading-edge suction per strip
+//! (4.40-4.43) and a tapered planform's side-edge suction.
 
 use super::{Lattice, at_span};
 use crate::flow::kernel::Kernel;
@@ -135,10 +136,14 @@ impl StripLoad {
     }
 }
 
+/// The X-Z part of a vector.
+fn planar(v: Vec3) -> Vec2 {
+    Vec2::new(v.x, v.z)
+}
+
 impl Lattice {
     /// Station i's pressure jump integrated over the span, each part on its own normal.
     pub fn normal_load(&self, strip: &StripLoad, i: usize) -> f64 {
-        let planar = |n: Vec3| Vec2::new(n.x, n.z);
         strip.convective.dot(&planar(self.vortex_normal[i]))
             + strip.unsteady.dot(&planar(self.station_normal[i]))
     }
@@ -146,10 +151,10 @@ impl Lattice {
 
 /// The strip loads along s_X over the whole span (both halves of the half body):
 /// f_i = 2 sum_j dP_ij Delta l_Yj n_i (4.38-4.39 corrected), the strip widths of a tapered
-/// planform averaged over the station's panel (its area over its length).
-pub fn strip_loads(lat: &Lattice, dp: &PressureJump) -> Vec<StripLoad> {
+/// planform averaged over the station's panel (its area over its length); with each
+/// station's side-edge suction `edge`.
+pub fn strip_loads(lat: &Lattice, dp: &PressureJump, edge: &[Vec2]) -> Vec<StripLoad> {
     let n_y = lat.n_y();
-    let planar = |n: Vec3| Vec2::new(n.x, n.z);
     (0..lat.n_x)
         .map(|i| {
             let h = lat.span.panel_scale(i);
@@ -162,7 +167,7 @@ pub fn strip_loads(lat: &Lattice, dp: &PressureJump) -> Vec<StripLoad> {
             StripLoad {
                 convective: over_span(&dp.convective) * planar(lat.vortex_normal[i]),
                 unsteady: over_span(&dp.unsteady) * planar(lat.station_normal[i]),
-                edge: Vec2::zeros(),
+                edge: edge[i],
             }
         })
         .collect()
@@ -198,9 +203,9 @@ pub fn side_edge_points(lat: &Lattice) -> Vec<Vec3> {
 /// A tapered planform's side-edge suction per unit length at each station, over the whole
 /// body: the in-surface component, normal to the edge, of the Kutta-Joukowski force
 /// Gamma (V - V_b) ^ l on each side edge's chordwise leg (V from every bound segment but the
-/// leg's own, images kept, plus `wake_velocity` at [`side_edge_points`]). The pressure jump (4.37) is normal to
-/// the surface, so it has no part of the force that the flow round a slanted side edge puts in
-/// the plane; the leading edge's is the suction (4.40-4.43). A rectangle's side edges are
+/// leg's own, images kept, plus `wake_velocity` at the legs' midpoints `points`, from
+/// [`side_edge_points`]). The pressure jump (4.37) is normal to the surface, so it has no part
+/// of the force that the flow round a slanted side edge puts in the plane; the leading edge's is the suction (4.40-4.43). A rectangle's side edges are
 /// streamwise and that force is spanwise (it cancels with the image): zero. On
 /// `swimmer3d-tapered`'s outline with Table 4.1's wave, the pressure thrust without it is
 /// 14% below the fluid impulse's.
@@ -209,13 +214,13 @@ pub fn side_edge_suction(
     kernel: &Kernel,
     gamma: &[f64],
     bound: &Segments,
+    points: &[Vec3],
     wake_velocity: &[Vec3],
 ) -> Vec<Vec2> {
-    let points = side_edge_points(lat);
     if points.is_empty() {
         return vec![Vec2::zeros(); lat.n_x];
     }
-    let v = bound.velocities(kernel, &points, lat.span.mirrored);
+    let v = bound.velocities(kernel, points, lat.span.mirrored);
     let mut k = 0;
     (0..lat.n_x)
         .map(|i| {
@@ -233,7 +238,7 @@ pub fn side_edge_suction(
                 f += kj.dot(&across) * across;
                 k += 1;
             }
-            lat.span.halves() * Vec2::new(f.x, f.z) / lat.dl_x[i]
+            lat.span.halves() * planar(f) / lat.dl_x[i]
         })
         .collect()
 }
@@ -250,7 +255,7 @@ pub struct Suction {
 /// The points a Delta l_0 behind the leading edge at the strips' centres, where C_j is taken.
 pub fn suction_points(lat: &Lattice, a: f64) -> Vec<Vec3> {
     let t0 = lat.tangent[0];
-    let p = lat.leading_edge + a * lat.dl_x[0] * Vec2::new(t0.x, t0.z);
+    let p = lat.leading_edge + a * lat.dl_x[0] * planar(t0);
     let h = lat.span.nose_scale(a);
     (0..lat.n_y())
         .map(|j| at_span(p, lat.span.centre(j) * h))
@@ -287,7 +292,7 @@ pub fn suction(
         .map(|j| PI * c[j] * c[j] * (lat.span.dl(j) * h))
         .sum();
     Suction {
-        force: -lat.span.halves() * total * Vec2::new(tau.x, tau.z),
+        force: -lat.span.halves() * total * planar(tau),
         c,
     }
 }

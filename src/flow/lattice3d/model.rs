@@ -243,11 +243,8 @@ impl LatticeModel {
             self.history.rate(&gamma, self.dt)
         };
         let dp = PressureJump::new(&lat, &gamma, &slip, &rate);
-        let mut strips = strip_loads(&lat, &dp);
-        let edge = side_edge_suction(&lat, kernel, &gamma, &bound, &wake_edges);
-        for (strip, e) in strips.iter_mut().zip(edge) {
-            strip.edge = e;
-        }
+        let edge = side_edge_suction(&lat, kernel, &gamma, &bound, &edges, &wake_edges);
+        let strips = strip_loads(&lat, &dp, &edge);
         let suction = suction(&lat, kernel, &gamma, &bound, &wake_at, o.suction_fraction);
         LatticeTrial {
             lattice: lat,
