@@ -369,35 +369,45 @@ fn heave_ar8_recording_holds_the_lattice_its_wake_and_strip_loads() {
     assert_eq!(rows, wake_nodes);
 }
 
-/// The side-edge suction of a tapered planform (validation, the fluid impulse as the second
-/// method): `swimmer3d-tapered`'s outline with Table 4.1's small wave (frozen wake, no recoil,
-/// 40 x 8, 32 steps a period), the last period's mean thrust from the pressure jump and the
-/// suctions within 2% of the fluid impulse's (0.24%). Without the side edges' in-plane force,
-/// which the pressure jump cannot carry, 13.8% (14.9% and 15.2% at N_X 80 and 160).
-#[test]
-fn tapered_thrust_with_side_edge_suction_matches_the_impulse() {
-    let case = Case::load(
-        "swimmer3d-tapered",
-        &[
-            "motion.A=0.005".to_string(),
-            "motion.B=0.012".to_string(),
-            "recoil.enabled=false".to_string(),
-            "wake.rollup=false".to_string(),
-        ],
-    )
-    .unwrap();
+/// The last period's mean thrust of `swimmer3d-tapered`'s outline with Table 4.1's small wave
+/// (frozen wake, no recoil) from the pressure jump and the suctions, and from the fluid
+/// impulse, at N_X x N_Y rings and `per` steps a period.
+fn tapered_small_wave_thrust(n_x: usize, n_y: usize, per: usize) -> (f64, f64) {
+    let sets = [
+        "motion.A=0.005".to_string(),
+        "motion.B=0.012".to_string(),
+        "recoil.enabled=false".to_string(),
+        "wake.rollup=false".to_string(),
+        format!("body.N={n_x}"),
+        format!("flow.n_span={n_y}"),
+        format!("time.steps_per_period={per}"),
+    ];
+    let case = Case::load("swimmer3d-tapered", &sets).unwrap();
     let mut sim = Simulation::new(&case).unwrap();
     let recs: Vec<_> = (0..sim.steps).map(|_| sim.advance().unwrap()).collect();
-    let last = &recs[recs.len() - 32..];
-    let mean = |f: fn(&Loads) -> f64| last.iter().map(|r| f(&r.loads)).sum::<f64>() / 32.0;
-    let (pressure, impulse) = (mean(|l| l.thrust), mean(|l| l.thrust_impulse));
-    let gap = pressure / impulse - 1.0;
-    println!(
-        "swimmer3d-tapered outline, Table 4.1's wave: mean thrust {pressure:.5e}, impulse \
-         {impulse:.5e} ({:+.2}%)",
-        100.0 * gap
-    );
-    assert!(gap.abs() < 0.02, "{pressure} vs {impulse}");
+    let last = &recs[recs.len() - per..];
+    let mean = |f: fn(&Loads) -> f64| last.iter().map(|r| f(&r.loads)).sum::<f64>() / per as f64;
+    (mean(|l| l.thrust), mean(|l| l.thrust_impulse))
+}
+
+/// The side-edge suction of a tapered planform (validation, the fluid impulse as the second
+/// method): on `swimmer3d-tapered`'s outline with Table 4.1's small wave the mean thrust from
+/// the pressure jump and the suctions is within 2% of the fluid impulse's at the case's
+/// 40 x 8 rings and 32 steps a period (+1.28%), and within 0.5% with both doubled (+0.16%).
+/// Without the side edges' in-plane force, which the pressure jump cannot carry, 13.8% at
+/// 40 x 8; with it on the tip legs alone -0.24% and -1.51%, moving away.
+#[test]
+fn tapered_thrust_with_side_edge_suction_matches_the_impulse() {
+    for (n_x, n_y, per, tol) in [(40, 8, 32, 0.02), (80, 16, 64, 0.005)] {
+        let (pressure, impulse) = tapered_small_wave_thrust(n_x, n_y, per);
+        let gap = pressure / impulse - 1.0;
+        println!(
+            "swimmer3d-tapered outline, Table 4.1's wave, {n_x} x {n_y}, {per} steps a period: \
+             mean thrust {pressure:.5e}, impulse {impulse:.5e} ({:+.2}%)",
+            100.0 * gap
+        );
+        assert!(gap.abs() < tol, "{n_x} x {n_y}: {pressure} vs {impulse}");
+    }
 }
 
 /// `swimmer3d-tapered` (a fish-like tabulated outline, Table 4.2's large-amplitude wave, free

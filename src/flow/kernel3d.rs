@@ -454,7 +454,11 @@ impl RingLattice {
     /// The influence matrix (eq 4.23): normal velocity at `targets[i]` along `normals[i]`
     /// induced by each unknown at unit strength, ring k belonging to unknown `column[k]`
     /// (several rings may share one). Each unique segment is evaluated once per target and
-    /// scattered into its rings' columns; row-major, targets x `n_cols`.
+    /// scattered into its rings' columns; row-major, targets x `n_cols`. With `own`, target i
+    /// leaves out the segment between the nodes `own[i]` but not its image (a target on a
+    /// leg of the lattice: on its own line the kernel gives rounding noise of order
+    /// eps / r_c^2).
+    #[allow(clippy::too_many_arguments)]
     pub fn influence(
         &self,
         kernel: &Kernel,
@@ -463,16 +467,35 @@ impl RingLattice {
         column: &[usize],
         n_cols: usize,
         images: bool,
+        own: Option<&[(usize, usize)]>,
     ) -> Vec<f64> {
         let shared = self.shared();
         let mut unit = Segments::with_capacity(shared.len());
         for sh in &shared {
             unit.push(self.nodes[sh.a], self.nodes[sh.b], 1.0);
         }
+        let own: Vec<Option<usize>> = match own {
+            Some(pairs) => pairs
+                .iter()
+                .map(|&(a, b)| shared.iter().position(|sh| (sh.a, sh.b) == (a, b)))
+                .collect(),
+            None => vec![None; targets.len()],
+        };
         let mut a = vec![0.0; targets.len() * n_cols];
         let row = |(i, row): (usize, &mut [f64])| {
             let mut v = vec![0.0; unit.len()];
             unit.unit_normal_velocities(kernel, targets[i], normals[i], images, &mut v);
+            if let Some(k) = own[i] {
+                // The segment's image alone, R q(RP) (the segment's own term is the noise).
+                v[k] = if images {
+                    let (p, mut one) = (targets[i], Segments::default());
+                    one.push(self.nodes[shared[k].a], self.nodes[shared[k].b], 1.0);
+                    let q = one.velocity(kernel, Vec3::new(p.x, -p.y, p.z), false);
+                    Vec3::new(q.x, -q.y, q.z).dot(&normals[i])
+                } else {
+                    0.0
+                };
+            }
             for (sh, &vk) in shared.iter().zip(&v) {
                 for &(ring, sense) in &sh.rings[..sh.count] {
                     row[column[ring]] += sense * vk;
@@ -635,7 +658,7 @@ mod tests {
         ];
         let n = l.n_rings();
         let cols: Vec<usize> = (0..n).collect();
-        let a = l.influence(&k, &targets, &normals, &cols, n, true);
+        let a = l.influence(&k, &targets, &normals, &cols, n, true, None);
         let mut worst: f64 = 0.0;
         let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for i in 0..targets.len() {

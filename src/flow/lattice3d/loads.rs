@@ -173,73 +173,131 @@ pub fn strip_loads(lat: &Lattice, dp: &PressureJump, edge: &[Vec2]) -> Vec<Strip
         .collect()
 }
 
-/// The side edges' chordwise legs of station i: their ends, as the lattice's node columns,
-/// and the ring whose strength each carries with its sign (the outermost ring's, for the left
-/// edge of a full span its negative).
-fn side_edges(lat: &Lattice, i: usize) -> Vec<(Vec3, Vec3, usize, f64)> {
-    let n_y = lat.n_y();
-    let leg = |c: usize, ring: usize, sign: f64| {
-        (lat.rings.node(i, c), lat.rings.node(i + 1, c), ring, sign)
-    };
-    let mut legs = vec![leg(n_y, i * n_y + n_y - 1, 1.0)];
-    if !lat.span.mirrored {
-        legs.push(leg(0, i * n_y, -1.0));
-    }
-    legs
+/// The chordwise legs off the centre plane (node columns 1..=N_Y of the half body, 0..=N_Y
+/// of a full span), station by station: their node pairs, midpoints and lengths, and the
+/// normal of the surface at each (the station's normal made perpendicular to the leg). No
+/// legs on a rectangle, whose legs carry no in-plane force along the body.
+pub struct ChordwiseLegs {
+    pub nodes: Vec<(usize, usize)>,
+    pub midpoints: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    /// Each leg's vector, from its front node to its aft node.
+    legs: Vec<Vec3>,
+    /// Each leg's station and node column.
+    place: Vec<(usize, usize)>,
 }
 
-/// The midpoints of the side edges' legs of every station, where [`side_edge_suction`] needs
-/// the wake's velocity; empty on a rectangle.
-pub fn side_edge_points(lat: &Lattice) -> Vec<Vec3> {
-    if lat.span.taper.is_none() {
-        return Vec::new();
+impl ChordwiseLegs {
+    pub fn new(lat: &Lattice) -> Self {
+        let n_y = lat.n_y();
+        let first = if lat.span.mirrored { 1 } else { 0 };
+        let stations = if lat.span.taper.is_some() { lat.n_x } else { 0 };
+        let place: Vec<(usize, usize)> = (0..stations)
+            .flat_map(|i| (first..=n_y).map(move |c| (i, c)))
+            .collect();
+        let id = |r: usize, c: usize| r * (n_y + 1) + c;
+        let ends = |&(i, c): &(usize, usize)| (lat.rings.node(i, c), lat.rings.node(i + 1, c));
+        let legs: Vec<Vec3> = place.iter().map(|p| ends(p).1 - ends(p).0).collect();
+        ChordwiseLegs {
+            nodes: place
+                .iter()
+                .map(|&(i, c)| (id(i, c), id(i + 1, c)))
+                .collect(),
+            midpoints: place
+                .iter()
+                .map(|p| 0.5 * (ends(p).0 + ends(p).1))
+                .collect(),
+            normals: place
+                .iter()
+                .zip(&legs)
+                .map(|(&(i, _), l)| {
+                    let (n, t) = (lat.normal[i * n_y], l.normalize());
+                    (n - n.dot(&t) * t).normalize()
+                })
+                .collect(),
+            legs,
+            place,
+        }
     }
-    (0..lat.n_x)
-        .flat_map(|i| side_edges(lat, i))
-        .map(|(a, b, _, _)| 0.5 * (a + b))
-        .collect()
+
+    fn is_tip(&self, lat: &Lattice, k: usize) -> bool {
+        let c = self.place[k].1;
+        c == lat.n_y() || c == 0
+    }
+
+    /// The midpoints of the tips' legs, where the wake's velocity is taken
+    /// ([`Self::wake_velocities`]).
+    pub fn tips(&self, lat: &Lattice) -> Vec<Vec3> {
+        (0..self.place.len())
+            .filter(|&k| self.is_tip(lat, k))
+            .map(|k| self.midpoints[k])
+            .collect()
+    }
+
+    /// The wake's velocity at every leg's midpoint: `at_tips` at the tips' (in the order of
+    /// [`Self::tips`]), and at an interior leg's linear in s_Y between the neighbouring
+    /// strips' collocation points `at_colloc`, at the same s_X (the wake is smooth across
+    /// the body; at the tips its trailing legs start).
+    pub fn wake_velocities(
+        &self,
+        lat: &Lattice,
+        at_colloc: &[Vec3],
+        at_tips: &[Vec3],
+    ) -> Vec<Vec3> {
+        let (n_y, span) = (lat.n_y(), &lat.span);
+        let mut tips = at_tips.iter();
+        (0..self.place.len())
+            .map(|k| {
+                let (i, c) = self.place[k];
+                if self.is_tip(lat, k) {
+                    return *tips.next().expect("a velocity per tip leg");
+                }
+                let (yl, yr) = (span.centre(c - 1), span.centre(c));
+                let f = (span.y[c] - yl) / (yr - yl);
+                let (vl, vr) = (at_colloc[i * n_y + c - 1], at_colloc[i * n_y + c]);
+                vl + f * (vr - vl)
+            })
+            .collect()
+    }
+
+    /// Leg k's net strength, the inboard ring's less the outboard one's (a tip leg carries
+    /// its ring's alone).
+    fn strength(&self, lat: &Lattice, gamma: &[f64], k: usize) -> f64 {
+        let n_y = lat.n_y();
+        let (i, c) = self.place[k];
+        let inboard = if c > 0 { gamma[i * n_y + c - 1] } else { 0.0 };
+        let outboard = if c < n_y { gamma[i * n_y + c] } else { 0.0 };
+        inboard - outboard
+    }
 }
 
 /// A tapered planform's side-edge suction per unit length at each station, over the whole
-/// body: the in-surface component, normal to the edge, of the Kutta-Joukowski force
-/// Gamma (V - V_b) ^ l on each side edge's chordwise leg (V from every bound segment but the
-/// leg's own, images kept, plus `wake_velocity` at the legs' midpoints `points`, from
-/// [`side_edge_points`]). The pressure jump (4.37) is normal to the surface, so it has no part
-/// of the force that the flow round a slanted side edge puts in the plane; the leading edge's is the suction (4.40-4.43). A rectangle's side edges are
-/// streamwise and that force is spanwise (it cancels with the image): zero. On
-/// `swimmer3d-tapered`'s outline with Table 4.1's wave, the pressure thrust without it is
-/// 14% below the fluid impulse's.
+/// body: the in-surface component, normal to the leg, of the Kutta-Joukowski force
+/// Gamma (V - V_b) ^ l on every chordwise leg, which is Gamma |l| (V - V_b) . n_leg along
+/// n_leg ^ l / |l|. `bound` is V . n_leg from every bound segment but the leg's own, images
+/// kept ([`super::FactoredLattice::leg_velocities`]), `wake_velocity` the wake's velocity at
+/// the legs' midpoints. The pressure jump (4.37) is normal to the surface, so it has no part
+/// of the force that the flow round a slanted side edge puts in the plane, as the leading
+/// edge's is the suction (4.40-4.43). The lattice spreads that force over the legs near the
+/// edge: on a steady slender delta (AR 0.18) the tip legs alone give 1.4 times the suction
+/// that slender-wing theory asks (e = 1), the interior legs the rest with the opposite sign.
+/// A rectangle's legs are streamwise and the force is spanwise (it cancels with the image):
+/// zero, and no legs are taken ([`ChordwiseLegs::new`]).
 pub fn side_edge_suction(
     lat: &Lattice,
-    kernel: &Kernel,
+    legs: &ChordwiseLegs,
     gamma: &[f64],
-    bound: &Segments,
-    points: &[Vec3],
+    bound: &[f64],
     wake_velocity: &[Vec3],
 ) -> Vec<Vec2> {
-    if points.is_empty() {
-        return vec![Vec2::zeros(); lat.n_x];
+    let mut f = vec![Vec3::zeros(); lat.n_x];
+    for (k, &(i, _)) in legs.place.iter().enumerate() {
+        let (l, n) = (legs.legs[k], legs.normals[k]);
+        let w = bound[k] + (wake_velocity[k] - lat.colloc_vel[i]).dot(&n);
+        f[i] += legs.strength(lat, gamma, k) * w * n.cross(&l);
     }
-    let v = bound.velocities(kernel, points, lat.span.mirrored);
-    let mut k = 0;
     (0..lat.n_x)
-        .map(|i| {
-            let n = lat.normal[i * lat.n_y()];
-            let mut f = Vec3::zeros();
-            for (a, b, ring, sign) in side_edges(lat, i) {
-                let (l, g) = (b - a, sign * gamma[ring]);
-                let across = n.cross(&l).normalize();
-                // Without the leg's own segment: on its own line the kernel gives rounding
-                // noise of order eps / r_c^2, which stalled the recoil's Newton iterations.
-                let mut own = Segments::default();
-                own.push(a, b, g);
-                let v_m = v[k] - own.velocity(kernel, points[k], false);
-                let kj = g * (v_m + wake_velocity[k] - lat.colloc_vel[i]).cross(&l);
-                f += kj.dot(&across) * across;
-                k += 1;
-            }
-            lat.span.halves() * planar(f) / lat.dl_x[i]
-        })
+        .map(|i| lat.span.halves() * planar(f[i]) / lat.dl_x[i])
         .collect()
 }
 

@@ -290,6 +290,7 @@ impl Lattice {
             columns,
             n,
             self.span.mirrored,
+            None,
         );
         Mat::from_fn(n, n, |i, j| a[i * n + j])
     }
@@ -331,13 +332,41 @@ pub fn steady_wake(te: &[Vec3], tangent: Vec3) -> RingLattice {
 /// an axis along Y and translation in X-Z) leaves it unchanged.
 pub struct FactoredLattice {
     lu: DenseLu,
+    /// A tapered planform's chordwise legs: the bound rings' velocity along each leg's
+    /// normal at its midpoint per unit ring strength, the leg's own segment left out
+    /// ([`loads::ChordwiseLegs`]); row-major, legs x rings, empty on a rectangle. Invariant
+    /// under the same motion.
+    legs: Vec<f64>,
 }
 
 impl FactoredLattice {
-    pub fn new(a: Mat<f64>) -> Self {
+    /// The factored influence matrix `a` of `lattice`, with its chordwise legs' matrix.
+    pub fn new(a: Mat<f64>, lattice: &Lattice, kernel: &Kernel) -> Self {
+        let legs = loads::ChordwiseLegs::new(lattice);
+        let n = lattice.n();
+        let columns: Vec<usize> = (0..n).collect();
+        let legs = lattice.rings.influence(
+            kernel,
+            &legs.midpoints,
+            &legs.normals,
+            &columns,
+            n,
+            lattice.span.mirrored,
+            Some(&legs.nodes),
+        );
         FactoredLattice {
             lu: DenseLu::new(a),
+            legs,
         }
+    }
+
+    /// The bound rings' velocity along each chordwise leg's normal at its midpoint at ring
+    /// strengths `gamma`; none on a rectangle.
+    pub fn leg_velocities(&self, gamma: &[f64]) -> Vec<f64> {
+        self.legs
+            .chunks(gamma.len())
+            .map(|row| row.iter().zip(gamma).map(|(a, g)| a * g).sum())
+            .collect()
     }
 
     /// Ring strengths with no flow through the body (eq 4.24).

@@ -5,7 +5,7 @@
 //! beam consume as they consume the 2D panels' loads.
 
 use super::loads::{
-    PressureJump, StripLoad, Suction, side_edge_points, side_edge_suction, strip_loads, suction,
+    ChordwiseLegs, PressureJump, StripLoad, Suction, side_edge_suction, strip_loads, suction,
     suction_points,
 };
 use super::wake::Wake3d;
@@ -216,10 +216,11 @@ impl LatticeModel {
         let wake_kernel = o.wake_kernel();
         let lat = Lattice::new(geom, &o.span, o.te_offset(geom, self.dt));
         let at = suction_points(&lat, o.suction_fraction);
-        let edges = side_edge_points(&lat);
-        // The wake's velocities at the collocation points, the suction points and the side
-        // edges.
-        let targets = [&lat.colloc[..], &at[..], &edges[..]].concat();
+        let legs = ChordwiseLegs::new(&lat);
+        // The wake's velocities at the collocation points, the suction points and the tips'
+        // chordwise legs.
+        let tips = legs.tips(&lat);
+        let targets = [&lat.colloc[..], &at[..], &tips[..]].concat();
         let induced = |wake: &Segments| {
             let mut v = treecode3d::velocities(&wake_kernel, wake, &targets, images, o.tree_from);
             let mut at_suction = v.split_off(lat.colloc.len());
@@ -243,7 +244,9 @@ impl LatticeModel {
             self.history.rate(&gamma, self.dt)
         };
         let dp = PressureJump::new(&lat, &gamma, &slip, &rate);
-        let edge = side_edge_suction(&lat, kernel, &gamma, &bound, &edges, &wake_edges);
+        let on_legs = influence.leg_velocities(&gamma);
+        let wake_legs = legs.wake_velocities(&lat, &wake_vel, &wake_edges);
+        let edge = side_edge_suction(&lat, &legs, &gamma, &on_legs, &wake_legs);
         let strips = strip_loads(&lat, &dp, &edge);
         let suction = suction(&lat, kernel, &gamma, &bound, &wake_at, o.suction_fraction);
         LatticeTrial {
@@ -266,7 +269,7 @@ impl LatticeModel {
         } else {
             lat.influence(&o.kernel)
         };
-        FactoredLattice::new(a)
+        FactoredLattice::new(a, &lat, &o.kernel)
     }
 
     /// Accepts a solved lattice: sheds its row, rolls up (or freezes) and truncates the wake,

@@ -152,3 +152,37 @@ fn slender_deltas_match_pterasoftware_and_jones() {
         }
     }
 }
+
+/// Span efficiency e = C_L^2 / (pi AR C_D) of the steady plate on `points` at alpha = 0.01,
+/// C_D from the pressure jump, the leading-edge suction and the side-edge suction.
+fn span_efficiency(points: &[[f64; 2]], n_x: usize, n_y: usize) -> f64 {
+    let span = tapered(n_y, n_x, SpanPanelling::Sine, points);
+    let area = span.width();
+    let tip = 2.0 * points[points.len() - 1][1];
+    let (trial, cl) = steady_plate(span, n_x, 0.01);
+    let cd = total_force(&trial).x / (0.5 * area);
+    cl * cl / (PI * tip * tip / area * cd)
+}
+
+/// Validation: the induced drag of slender deltas (the planforms of
+/// [`slender_deltas_match_pterasoftware_and_jones`]) against Jones' slender-wing theory,
+/// whose span loading is elliptic: e = 1. At 64 x 8 and 128 x 16 (sine strips) e converges
+/// at first order from above (1.0333, 1.0145 at AR 0.18; 1.0317, 1.0144 at AR 0.36) and its
+/// extrapolation lands within 1% of 1. The side-edge suction carries half the pressure
+/// drag here; taken on the tip legs alone it overshot, e 1.52 and 1.84 at AR 0.18, moving
+/// away.
+#[test]
+fn slender_deltas_have_the_elliptic_span_efficiency() {
+    for b in [0.05, 0.1] {
+        let points = [[0.0, 0.1 * b], [1.0, b]];
+        let coarse = span_efficiency(&points, 64, 8);
+        let fine = span_efficiency(&points, 128, 16);
+        let extrapolated = 2.0 * fine - coarse;
+        println!(
+            "delta, half span {b} at the trailing edge: e {coarse:.4} (64 x 8), {fine:.4} \
+             (128 x 16), extrapolated {extrapolated:.4}"
+        );
+        assert!(coarse > fine && fine > 1.0, "b {b}: {coarse} {fine}");
+        assert!((extrapolated - 1.0).abs() < 0.01, "b {b}: {extrapolated}");
+    }
+}
