@@ -1,6 +1,7 @@
 //! The lattice against analytic and published values (spec section 8, criteria 2 and 5-8).
 
 use super::model::{LatticeModel, LatticeOptions, LatticeTrial};
+use super::planform::{Outline, Taper};
 use super::{Lattice, Span, SpanPanelling};
 use crate::Vec2;
 use crate::body::BodyGeometry;
@@ -176,51 +177,82 @@ fn influence_matrix_is_invariant_under_the_recoil_frame() {
 }
 
 /// The half body with images equals the full span without (spec criterion 2): AR 4, 8 x 8 per
-/// half, alpha = 5 deg, steady and 20 steps of an impulsive start with a free wake.
+/// half, alpha = 5 deg, steady and 20 steps of an impulsive start with a free wake; and the
+/// same on a tapered planform (half span 1 at the nose to 2 at the trailing edge), whose
+/// side-edge suction takes both tips' legs on the full span and the image of the tip's
+/// own leg on the half body.
 #[test]
 fn half_body_with_images_equals_the_full_span() {
     let alpha = 5f64.to_radians();
-    let (n_y, l_y) = (8, 2.0);
-    let half = Span::half(n_y, SpanPanelling::Sine, l_y);
-    let full = Span::full(n_y, SpanPanelling::Sine, l_y);
-    let compare = |h: &LatticeTrial, f: &LatticeTrial| {
-        let mut worst: f64 = 0.0;
-        let scale = h.ring_gamma.iter().fold(0.0f64, |m, g| m.max(g.abs()));
-        for i in 0..8 {
-            for j in 0..n_y {
-                let (gh, gf) = (
-                    h.ring_gamma[i * n_y + j],
-                    f.ring_gamma[i * 2 * n_y + n_y + j],
-                );
-                let mirror = f.ring_gamma[i * 2 * n_y + n_y - 1 - j];
-                worst = worst
-                    .max((gh - gf).abs() / scale)
-                    .max((gh - mirror).abs() / scale);
-            }
-        }
-        let (fh, ff) = (total_force(h), total_force(f));
-        worst.max((fh - ff).norm() / fh.norm())
+    let (n_x, n_y, l_y) = (8, 8, 2.0);
+    let taper = || {
+        let outline = Outline {
+            s: vec![0.0, 1.0],
+            l_y: vec![0.5 * l_y, l_y],
+        };
+        Taper::new(outline, &Panels::new(n_x, Panelling::Uniform, 1.0))
     };
-    let (sh, _) = steady_plate(half.clone(), 8, alpha);
-    let (sf, _) = steady_plate(full.clone(), 8, alpha);
-    let steady = compare(&sh, &sf);
-    let dt = 1.0 / 8.0;
-    let mid = Translation { length: 1.0, alpha };
-    let mut mh = LatticeModel::new(options(half, false, true), dt);
-    let mut mf = LatticeModel::new(options(full, false, true), dt);
-    let mut unsteady: f64 = 0.0;
-    for k in 1..=20 {
-        let geom = stations(&mid, 8, k as f64 * dt, &Frame::swimming(1.0));
-        let th = mh.solve(&geom, &mh.factor(&geom));
-        let tf = mf.solve(&geom, &mf.factor(&geom));
-        unsteady = unsteady.max(compare(&th, &tf));
-        mh.accept(&th).unwrap();
-        mf.accept(&tf).unwrap();
+    let pairs = [
+        (
+            "rectangle",
+            Span::half(n_y, SpanPanelling::Sine, l_y),
+            Span::full(n_y, SpanPanelling::Sine, l_y),
+        ),
+        (
+            "taper",
+            Span::half(n_y, SpanPanelling::Sine, 1.0).with_taper(taper()),
+            Span::full(n_y, SpanPanelling::Sine, 1.0).with_taper(taper()),
+        ),
+    ];
+    for (name, half, full) in pairs {
+        let compare = |h: &LatticeTrial, f: &LatticeTrial| {
+            let mut worst: f64 = 0.0;
+            let scale = h.ring_gamma.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+            for i in 0..n_x {
+                for j in 0..n_y {
+                    let (gh, gf) = (
+                        h.ring_gamma[i * n_y + j],
+                        f.ring_gamma[i * 2 * n_y + n_y + j],
+                    );
+                    let mirror = f.ring_gamma[i * 2 * n_y + n_y - 1 - j];
+                    worst = worst
+                        .max((gh - gf).abs() / scale)
+                        .max((gh - mirror).abs() / scale);
+                }
+            }
+            let (fh, ff) = (total_force(h), total_force(f));
+            let edge = |t: &LatticeTrial| t.strips.iter().map(|s| s.edge).sum::<Vec2>();
+            let (eh, ef) = (edge(h), edge(f));
+            worst
+                .max((fh - ff).norm() / fh.norm())
+                .max((eh - ef).norm() / fh.norm())
+        };
+        let (sh, _) = steady_plate(half.clone(), n_x, alpha);
+        let (sf, _) = steady_plate(full.clone(), n_x, alpha);
+        let steady = compare(&sh, &sf);
+        let dt = 1.0 / n_x as f64;
+        let mid = Translation { length: 1.0, alpha };
+        let mut mh = LatticeModel::new(options(half, false, true), dt);
+        let mut mf = LatticeModel::new(options(full, false, true), dt);
+        let mut unsteady: f64 = 0.0;
+        for k in 1..=20 {
+            let geom = stations(&mid, n_x, k as f64 * dt, &Frame::swimming(1.0));
+            let th = mh.solve(&geom, &mh.factor(&geom));
+            let tf = mf.solve(&geom, &mf.factor(&geom));
+            unsteady = unsteady.max(compare(&th, &tf));
+            mh.accept(&th).unwrap();
+            mf.accept(&tf).unwrap();
+        }
+        let edge = sh.strips.iter().map(|s| s.edge.x).sum::<f64>();
+        println!(
+            "{name}: half body with images against the full span: steady {steady:.1e}, 20 \
+             steps {unsteady:.1e} (side-edge suction {edge:.3e})"
+        );
+        assert!(
+            steady < 1e-11 && unsteady < 1e-11,
+            "{name}: {steady} {unsteady}"
+        );
     }
-    println!(
-        "half body with images against the full span: steady {steady:.1e}, 20 steps {unsteady:.1e}"
-    );
-    assert!(steady < 1e-11 && unsteady < 1e-11, "{steady} {unsteady}");
 }
 
 /// Impulsive start at alpha = 5 deg (spec criterion 8): the lift approaches the same
