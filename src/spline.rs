@@ -48,11 +48,7 @@ impl Spline {
 
     /// Value and first derivative at `at` (extrapolated by the end cubics outside the table).
     pub fn eval(&self, at: f64) -> (f64, f64) {
-        let i = self
-            .x
-            .partition_point(|&v| v <= at)
-            .clamp(1, self.x.len() - 1)
-            - 1;
+        let i = self.interval(at);
         let (x0, x1) = (self.x[i], self.x[i + 1]);
         let h = x1 - x0;
         let (a, b) = ((x1 - at) / h, (at - x0) / h);
@@ -64,11 +60,70 @@ impl Spline {
             + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * h / 6.0;
         (value, slope)
     }
+
+    /// The table's interval whose cubic gives the spline at `at` (the end ones outside).
+    fn interval(&self, at: f64) -> usize {
+        self.x
+            .partition_point(|&v| v <= at)
+            .clamp(1, self.x.len() - 1)
+            - 1
+    }
+
+    /// The exact integral of the spline from `from` to `to` (from <= to), the end cubics
+    /// continued outside the table as [`Self::eval`] does.
+    pub fn integral(&self, from: f64, to: f64) -> f64 {
+        // The antiderivative of interval i's cubic at t, in its a = (x1 - t) / h, b = 1 - a.
+        let primitive = |i: usize, t: f64| {
+            let h = self.x[i + 1] - self.x[i];
+            let (a, b) = ((self.x[i + 1] - t) / h, (t - self.x[i]) / h);
+            let (a2, b2) = (a * a, b * b);
+            h * (-0.5 * a2 * self.y[i]
+                + 0.5 * b2 * self.y[i + 1]
+                + (-(0.25 * a2 * a2 - 0.5 * a2) * self.m[i]
+                    + (0.25 * b2 * b2 - 0.5 * b2) * self.m[i + 1])
+                    * h
+                    * h
+                    / 6.0)
+        };
+        let mut cuts = vec![from];
+        cuts.extend(self.x.iter().copied().filter(|&x| x > from && x < to));
+        cuts.push(to);
+        cuts.windows(2)
+            .map(|w| {
+                let i = self.interval(0.5 * (w[0] + w[1]));
+                primitive(i, w[1]) - primitive(i, w[0])
+            })
+            .sum()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The integral against the midpoint rule on 20,000 pieces, across knots and beyond the
+    /// table's ends (where the end cubics continue); a natural spline reproduces a straight
+    /// line, and y = 2 - 3x integrates to 0.5 over [0, 1].
+    #[test]
+    fn integral_is_the_area_under_the_spline() {
+        let x = [0.0, 0.3, 0.45, 0.8, 1.0];
+        let y = [1.0, -0.5, 0.25, 2.0, 0.5];
+        let s = Spline::new(&x, &y).unwrap();
+        for (from, to) in [(0.1, 0.9), (0.3, 0.45), (-0.2, 1.3), (0.5, 0.5)] {
+            let m = 20_000;
+            let h = (to - from) / m as f64;
+            let midpoint: f64 = (0..m)
+                .map(|k| s.eval(from + (k as f64 + 0.5) * h).0 * h)
+                .sum();
+            let exact = s.integral(from, to);
+            assert!(
+                (exact - midpoint).abs() < 1e-8,
+                "{from} {to}: {exact} vs {midpoint}"
+            );
+        }
+        let line = Spline::new(&x, &x.map(|v| 2.0 - 3.0 * v)).unwrap();
+        assert!((line.integral(0.0, 1.0) - 0.5).abs() < 1e-15);
+    }
 
     #[test]
     fn interpolates_smooth_data_to_fourth_order() {

@@ -145,7 +145,16 @@ impl BodyLayer {
     }
 
     /// The panel method's outer velocities at arc lengths `sc` (collocation points), splined
-    /// onto the `stations` (on l) and put on U (Section 5.3.3).
+    /// (Section 5.3.3) and averaged over each of the `stations`' (on l) own part of the
+    /// body, put on U. A station's part runs from the midpoint with the station before to
+    /// the midpoint with the next; the first's is symmetric about it, the last's ends at
+    /// the tail. Sampled at the stations instead, the outer velocity carries detail finer
+    /// than they are apart: on cosine panels (`eel-recoil` at N = 100, the last panel
+    /// 2.5e-4 long) the Kutta condition's fall of the velocity jump to the trailing edge,
+    /// from 0.33 to 0.16 U over the last 0.003 l, came in as a step between the last two
+    /// stations (0.977 and 1), and the layer failed there within 37 steps, whatever the
+    /// scheme, station count, J or time step. In smooth flow the mean differs from the
+    /// value at the station at second order in the stations' spacing.
     pub fn edge_at_stations(
         stations: &[f64],
         length: f64,
@@ -153,11 +162,27 @@ impl BodyLayer {
         sc: &[f64],
         side_velocity: &Sides<Vec<f64>>,
     ) -> Sides<Vec<f64>> {
+        let n = stations.len();
+        let part = |k: usize| {
+            let before = if k > 0 {
+                0.5 * (stations[k - 1] + stations[k])
+            } else {
+                1.5 * stations[0] - 0.5 * stations[1]
+            };
+            let after = if k + 1 < n {
+                0.5 * (stations[k] + stations[k + 1])
+            } else {
+                stations[k]
+            };
+            (before * length, after * length)
+        };
         [0, 1].map(|k| {
             let spline = Spline::new(sc, &side_velocity[k]).expect("collocation points increase");
-            stations
-                .iter()
-                .map(|&s| spline.eval(s * length).0 / speed)
+            (0..n)
+                .map(|i| {
+                    let (a, b) = part(i);
+                    spline.integral(a, b) / (b - a) / speed
+                })
                 .collect()
         })
     }
