@@ -211,3 +211,47 @@ fn eel_drag_and_thrust_converge_in_panels_and_time_step() {
     }
     assert!((means[2].0 - means[1].0).abs() < 0.01 * means[2].0);
 }
+
+/// Issue 16 on `eel-recoil` (cosine panels, the full recoil and the boundary layer): refining
+/// N = T/dt = 50, 100, 200, the last period's mean thrust from the pressure jump and suction
+/// (1.03397e-2, 1.03168e-2, 1.03088e-2) and from the fluid impulse (1.01554e-2, 1.02625e-2,
+/// 1.02894e-2) both converge (successive changes fall 2.9 and 4.0 times), their Richardson
+/// extrapolations agree within 0.5% (1.0305e-2 and 1.0298e-2), the default N = T/dt = 100 is
+/// within 1% of each (+0.12%, -0.35%) and the two figures within 2% of each other there
+/// (0.53%). On uniform panels the pressure thrust was +2.1% above that limit at the default,
+/// order 0.8: 1.06432e-2, 1.05164e-2, 1.04443e-2, 1.03990e-2 to N = 400.
+#[test]
+fn eel_recoil_thrust_is_converged_at_the_default() {
+    let means: Vec<[f64; 2]> = [50, 100, 200]
+        .iter()
+        .map(|&n| {
+            let (n_set, t_set) = (format!("body.N={n}"), format!("time.steps_per_period={n}"));
+            let (_, recs) = run("eel-recoil", &[&n_set, &t_set]);
+            let last = &recs[recs.len() - n..];
+            let mean = |f: &dyn Fn(&StepRecord) -> f64| last.iter().map(f).sum::<f64>() / n as f64;
+            [mean(&|r| r.loads.thrust), mean(&|r| r.loads.thrust_impulse)]
+        })
+        .collect();
+    let limit = |k: usize| {
+        let v: Vec<f64> = means.iter().map(|m| m[k]).collect();
+        let ratio = (v[0] - v[1]) / (v[1] - v[2]);
+        (v[2] + (v[2] - v[1]) / (ratio - 1.0), ratio)
+    };
+    let ((pressure, rp), (impulse, ri)) = (limit(0), limit(1));
+    let [p, i] = means[1];
+    println!(
+        "eel-recoil (pressure, impulse) at N = T/dt = 50, 100, 200: {means:?}; extrapolated \
+         {pressure:.5e} (changes fall {rp:.2}x), {impulse:.5e} ({ri:.2}x); the default {:+.2}% \
+         and {:+.2}% from them, {:.2}% apart",
+        100.0 * (p / pressure - 1.0),
+        100.0 * (i / impulse - 1.0),
+        100.0 * (p / i - 1.0)
+    );
+    assert!(rp > 1.5 && ri > 1.5, "not converging: {means:?}");
+    assert!(
+        (pressure / impulse - 1.0).abs() < 0.005,
+        "{pressure} vs {impulse}"
+    );
+    assert!((p / pressure - 1.0).abs() < 0.01 && (i / impulse - 1.0).abs() < 0.01);
+    assert!((p / i - 1.0).abs() < 0.02, "{p} vs {i}");
+}
