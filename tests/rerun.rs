@@ -279,6 +279,8 @@ fn rrd_shows_the_skin_friction_once_the_layer_starts() {
         "eel",
         "--set",
         "time.periods=1.1",
+        "--set",
+        "time.steps_per_period=100",
         "--rrd",
         rrd.to_str().unwrap(),
         "--out",

@@ -189,8 +189,9 @@ fn eel_full_recoil_balances_momentum() {
 
 /// Convergence of the eel's mean skin friction and inviscid thrust over the third period,
 /// refining panels and time step together (N = T/dt = 50, 100, 200): both converge (the
-/// successive changes fall by more than 1.5 each time, or are both below 0.2%: since issue 16
-/// the drag changes by 0.08% and 0.11%), the drag to a few tenths of a per cent.
+/// successive changes fall by more than 1.5 each time, or are both below 0.2%: on the cosine
+/// panels the drag changes by 0.06% and 0.00%, the thrust by 2.9% and 1.0%), the drag to a
+/// few tenths of a per cent.
 #[test]
 fn eel_drag_and_thrust_converge_in_panels_and_time_step() {
     let means: Vec<(f64, f64)> = [50, 100, 200]
