@@ -154,7 +154,8 @@ impl BodyLayer {
     /// from 0.33 to 0.16 U over the last 0.003 l, came in as a step between the last two
     /// stations (0.977 and 1), and the layer failed there within 37 steps, whatever the
     /// scheme, station count, J or time step. In smooth flow the mean differs from the
-    /// value at the station at second order in the stations' spacing.
+    /// value at the station at second order in the stations' spacing, and at first order at
+    /// the last station, whose part is one-sided: that is the part that filters the edge.
     pub fn edge_at_stations(
         stations: &[f64],
         length: f64,
@@ -269,6 +270,40 @@ pub fn wall_shear_integral(s: &[f64], e: &[f64], x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stations' means of a smooth outer velocity against its values there, as the
+    /// stations double (geometric, as the layer's grid): second order at the interior
+    /// stations (the error falls 4 times), first order at the last (2 times).
+    #[test]
+    fn station_means_of_a_smooth_velocity_converge() {
+        let sc: Vec<f64> = (0..=2000).map(|i| i as f64 / 2000.0).collect();
+        let u = |s: f64| 1.0 + 0.3 * (3.0 * s).sin();
+        let side = sc.iter().map(|&s| u(s)).collect::<Vec<_>>();
+        let errors = |n: usize| {
+            let stations = Grid::new(0.1, 1.0, n, 10.0, 8, 4.0).s;
+            let edge = BodyLayer::edge_at_stations(
+                &stations,
+                1.0,
+                1.0,
+                &sc,
+                &[side.clone(), side.clone()],
+            );
+            let err: Vec<f64> = stations
+                .iter()
+                .zip(&edge[0])
+                .map(|(&s, e)| (e - u(s)).abs())
+                .collect();
+            let interior = err[..n - 1].iter().fold(0.0f64, |m, &e| m.max(e));
+            (interior, err[n - 1])
+        };
+        let (coarse, fine) = (errors(50), errors(100));
+        let (interior, last) = (coarse.0 / fine.0, coarse.1 / fine.1);
+        println!("station means: interior error falls {interior:.2}x, last {last:.2}x");
+        assert!(
+            interior > 3.5 && (1.8..2.3).contains(&last),
+            "{interior} {last}"
+        );
+    }
 
     /// The panel integrals of the wall shear add up to the layer's own integral, and ahead of
     /// s_0 follow the Blasius 1/sqrt(s).
