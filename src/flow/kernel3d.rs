@@ -475,10 +475,13 @@ impl RingLattice {
             unit.push(self.nodes[sh.a], self.nodes[sh.b], 1.0);
         }
         let own: Vec<Option<usize>> = match own {
-            Some(pairs) => pairs
-                .iter()
-                .map(|&(a, b)| shared.iter().position(|sh| (sh.a, sh.b) == (a, b)))
-                .collect(),
+            Some(pairs) => {
+                let index: std::collections::HashMap<(usize, usize), usize> = (shared.iter())
+                    .enumerate()
+                    .map(|(k, sh)| ((sh.a, sh.b), k))
+                    .collect();
+                pairs.iter().map(|pair| index.get(pair).copied()).collect()
+            }
             None => vec![None; targets.len()],
         };
         let mut a = vec![0.0; targets.len() * n_cols];

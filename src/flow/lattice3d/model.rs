@@ -224,13 +224,13 @@ impl LatticeModel {
         let induced = |wake: &Segments| {
             let mut v = treecode3d::velocities(&wake_kernel, wake, &targets, images, o.tree_from);
             let mut at_suction = v.split_off(lat.colloc.len());
-            let at_edges = at_suction.split_off(at.len());
-            (v, at_suction, at_edges)
+            let at_tips = at_suction.split_off(at.len());
+            (v, at_suction, at_tips)
         };
-        let (mut wake_vel, mut wake_at, mut wake_edges) = induced(&self.wake_segments(&lat, None));
+        let (mut wake_vel, mut wake_at, mut wake_tips) = induced(&self.wake_segments(&lat, None));
         let gamma = influence.solve(&lat, &wake_vel);
         if o.steady {
-            (wake_vel, wake_at, wake_edges) = induced(&self.wake_segments(&lat, Some(&gamma)));
+            (wake_vel, wake_at, wake_tips) = induced(&self.wake_segments(&lat, Some(&gamma)));
         }
         let bound = lat.segments(&gamma);
         let v_m = bound.velocities(kernel, &lat.colloc, images);
@@ -245,7 +245,7 @@ impl LatticeModel {
         };
         let dp = PressureJump::new(&lat, &gamma, &slip, &rate);
         let on_legs = influence.leg_velocities(&gamma);
-        let wake_legs = legs.wake_velocities(&lat, &wake_vel, &wake_edges);
+        let wake_legs = legs.wake_velocities(&lat, &wake_vel, &wake_tips);
         let edge = side_edge_suction(&lat, &legs, &gamma, &on_legs, &wake_legs);
         let strips = strip_loads(&lat, &dp, &edge);
         let suction = suction(&lat, kernel, &gamma, &bound, &wake_at, o.suction_fraction);
