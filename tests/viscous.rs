@@ -3,7 +3,7 @@
 
 mod runs;
 
-use runs::{run, steps_per_period};
+use runs::{assert_thrust_converged, run, steps_per_period, thrust_means};
 use std::f64::consts::PI;
 use undulate::boundary_layer::keller::BoundaryLayer;
 use undulate::record::{Drag, StepRecord};
@@ -223,36 +223,6 @@ fn eel_drag_and_thrust_converge_in_panels_and_time_step() {
 /// order 0.8: 1.06432e-2, 1.05164e-2, 1.04443e-2, 1.03990e-2 to N = 400.
 #[test]
 fn eel_recoil_thrust_is_converged_at_the_default() {
-    let means: Vec<[f64; 2]> = [50, 100, 200]
-        .iter()
-        .map(|&n| {
-            let (n_set, t_set) = (format!("body.N={n}"), format!("time.steps_per_period={n}"));
-            let (_, recs) = run("eel-recoil", &[&n_set, &t_set]);
-            let last = &recs[recs.len() - n..];
-            let mean = |f: &dyn Fn(&StepRecord) -> f64| last.iter().map(f).sum::<f64>() / n as f64;
-            [mean(&|r| r.loads.thrust), mean(&|r| r.loads.thrust_impulse)]
-        })
-        .collect();
-    let limit = |k: usize| {
-        let v: Vec<f64> = means.iter().map(|m| m[k]).collect();
-        let ratio = (v[0] - v[1]) / (v[1] - v[2]);
-        (v[2] + (v[2] - v[1]) / (ratio - 1.0), ratio)
-    };
-    let ((pressure, rp), (impulse, ri)) = (limit(0), limit(1));
-    let [p, i] = means[1];
-    println!(
-        "eel-recoil (pressure, impulse) at N = T/dt = 50, 100, 200: {means:?}; extrapolated \
-         {pressure:.5e} (changes fall {rp:.2}x), {impulse:.5e} ({ri:.2}x); the default {:+.2}% \
-         and {:+.2}% from them, {:.2}% apart",
-        100.0 * (p / pressure - 1.0),
-        100.0 * (i / impulse - 1.0),
-        100.0 * (p / i - 1.0)
-    );
-    assert!(rp > 1.5 && ri > 1.5, "not converging: {means:?}");
-    assert!(
-        (pressure / impulse - 1.0).abs() < 0.005,
-        "{pressure} vs {impulse}"
-    );
-    assert!((p / pressure - 1.0).abs() < 0.01 && (i / impulse - 1.0).abs() < 0.01);
-    assert!((p / i - 1.0).abs() < 0.02, "{p} vs {i}");
+    let grid = [(50, 50), (100, 100), (200, 200)];
+    assert_thrust_converged("eel-recoil", &thrust_means("eel-recoil", &grid, &[]), 1);
 }
