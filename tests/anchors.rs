@@ -1,5 +1,8 @@
 //! Validation anchors (DESIGN.md), each with its tolerance: `undulate validate` prints the same.
 
+mod runs;
+
+use runs::{assert_thrust_converged, thrust_means};
 use undulate::validate::Anchor;
 use undulate::validate::anchors::{
     chopra_large, first_shed_vortex, garrick, lunate_small, pitch_heave, pitch_heave_pressure,
@@ -158,9 +161,9 @@ fn garrick_thrust_power_and_efficiency() {
 /// The momentum check (issue 16): on the built-in swimming cases at their defaults the mean
 /// thrust from the pressure jump and suction is within 2% of the fluid impulse's, and the
 /// moment (skin friction out) within 2% rms of the angular impulse's: 0.52% on saithe-2d,
-/// 1.25% on eel-recoil and 1.80% on `pitch-heave` with a rolling-up wake (2.3% with the
-/// trailing edge's path for the shed vortex and the Euler roll-up, 7.9% with the sheet and
-/// Euler).
+/// 0.53% on eel-recoil and 0.67% on `pitch-heave` with a rolling-up wake (1.80% at the
+/// thesis' 40 panels and 160 steps; there 2.3% with the trailing edge's path for the shed
+/// vortex and the Euler roll-up, 7.9% with the sheet and Euler).
 #[test]
 fn pressure_thrust_agrees_with_the_fluid_impulse() {
     use undulate::validate::anchors::{MOMENTUM_CASES, momentum_check};
@@ -169,6 +172,25 @@ fn pressure_thrust_agrees_with_the_fluid_impulse() {
         .flat_map(|(name, set)| momentum_check(name, set))
         .collect();
     check(&swimmers);
+}
+
+/// Issue 16 on `pitch-heave`, with its frozen wake and with the wake rolling up: refining
+/// (N, T/dt) = (80, 320), (160, 640), (320, 1280), the last period's mean thrust from the
+/// pressure jump and from the fluid impulse converge to limits within 0.5% of each other, and
+/// the default (160, 640) is within 1% of both, its two figures within 2%. At the thesis'
+/// (40, 160), the default before, the pressure thrust was 2.2% high in both wakes: the
+/// lumped-vortex trailing edge's first-order error in the step, which falls only as the
+/// panels and the step are refined together (README, issue 16).
+#[test]
+fn pitch_heave_thrust_is_converged_at_the_default() {
+    let grid = [(80, 320), (160, 640), (320, 1280)];
+    for (wake, set) in [
+        ("frozen", &[][..]),
+        ("rolling up", &["wake.rollup=true"][..]),
+    ] {
+        let name = format!("pitch-heave, wake {wake}");
+        assert_thrust_converged(&name, &thrust_means("pitch-heave", &grid, set), 1);
+    }
 }
 
 /// Wu (1961), uniform envelope: `waving-small`'s mean thrust and input power within 3% of the
@@ -200,17 +222,22 @@ fn chopra_large_trends() {
 }
 
 /// Truncation (issue 16): with the wake cut 3 l behind the trailing edge (`pitch-heave`,
-/// rolling up; about a period of vortices kept), the dropped vortices' impulse keeps being
-/// counted, so the bookkeeping adds nothing to the difference between the pressure and the
-/// impulse thrust that the method leaves at this step (1.8%, 1.2%, 0.7% of the impulse
-/// thrust at T/dt = 160, 320, 640 untruncated). Cut, the difference over the last period is
+/// rolling up, at the thesis' 40 panels and 160 steps a period; about a period of vortices
+/// kept), the dropped vortices' impulse keeps being counted, so the bookkeeping adds nothing
+/// to the difference between the pressure and the impulse thrust that the method leaves at
+/// this step (1.8%, 1.2%, 0.7% of the impulse thrust at T/dt = 160, 320, 640 untruncated). Cut, the difference over the last period is
 /// 1.14 times the untruncated one (the thrust itself 8% lower); without the bookkeeping every
 /// drop is an impulse jump and the figures are 99.9% apart, 50 times it.
 /// Kelvin's sum with the dropped circulation stays zero.
 #[test]
 fn truncation_keeps_the_impulse_and_the_circulation_it_drops() {
     use undulate::validate::anchors::{kelvin, momentum_check};
-    let set = ["wake.rollup=true", "wake.D_T=3.0"];
+    let set = [
+        "body.N=40",
+        "time.steps_per_period=160",
+        "wake.rollup=true",
+        "wake.D_T=3.0",
+    ];
     let case = undulate::case::Case::load("pitch-heave", &set.map(String::from)).unwrap();
     let recs = undulate::sim::run_collect(&case).unwrap();
     let dropped = recs.last().unwrap().wake.truncated_circulation;
@@ -221,7 +248,7 @@ fn truncation_keeps_the_impulse_and_the_circulation_it_drops() {
         println!("{}: error {:.3e}", two_ways.name, two_ways.error);
         two_ways.computed - two_ways.reference
     };
-    let (cut, whole) = (apart(&set), apart(&set[..1]));
+    let (cut, whole) = (apart(&set), apart(&set[..3]));
     println!("pressure - impulse thrust: {cut:.4e} cut, {whole:.4e} whole");
     assert!(
         (cut - whole).abs() <= 0.2 * whole.abs(),

@@ -95,6 +95,8 @@ fn recorded_toml_reproduces_the_run() {
         "run",
         "pitch-heave",
         "--set",
+        "body.N=40",
+        "--set",
         "time.periods=0.3",
         "--set",
         "time.steps_per_period=40",

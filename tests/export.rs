@@ -10,12 +10,14 @@ use std::path::{Path, PathBuf};
 use undulate::record::mcap_sink::{Channel, McapFile};
 use undulate::record::reader::Recording;
 
-/// A 20-step pitch-heave recording in `dir`.
+/// A 20-step pitch-heave recording of 40 panels in `dir`.
 fn recording(dir: &Path) -> PathBuf {
     let out = dir.join("ph.mcap");
     undulate_ok(&[
         "run",
         "pitch-heave",
+        "--set",
+        "body.N=40",
         "--set",
         "time.steps=20",
         "--out",

@@ -390,7 +390,7 @@ fn a_silent_viewer_cannot_hold_the_run() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("silent.mcap");
     let mut child = Command::new(env!("CARGO_BIN_EXE_undulate"))
-        .args(["run", "pitch-heave", "--out"])
+        .args(["run", "pitch-heave", "--set", "time.steps=800", "--out"])
         .arg(&out)
         .args([
             "--rerun-connect",

@@ -101,7 +101,12 @@ fn no_penetration_and_kelvin_from_recordings_alone() {
     let dir = tempfile::tempdir().unwrap();
     for (case, set, steps, absolute) in [
         ("wagner", vec![], 500, 1e-12),
-        ("pitch-heave", vec![], 800, 1e-12),
+        (
+            "pitch-heave",
+            vec!["body.N=40", "time.steps_per_period=160"],
+            800,
+            1e-12,
+        ),
         ("saithe-2d", vec!["time.periods=2"], 800, 2e-10),
         (
             "saithe-2d",
@@ -313,7 +318,12 @@ fn one_walk_snapshot_equals_the_indexed_one() {
     let path = record(
         "pitch-heave",
         dir.path(),
-        &["time.periods=1", "output.wake_every=7"],
+        &[
+            "body.N=40",
+            "time.steps_per_period=160",
+            "time.periods=1",
+            "output.wake_every=7",
+        ],
     );
     let rec = Recording::open(&path).unwrap();
     let dt = 1.0 / 160.0;

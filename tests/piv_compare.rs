@@ -1,7 +1,8 @@
 //! End to end (spec piv.md 7 F, G): the model's own field, sampled as a PIV would, mapped into
 //! an experiment's units and orientation (fish facing +x, mirrored, flume), noised, with
 //! dropouts, written as a PIVlab ASCII export in image convention; `undulate piv compare`
-//! with the right flags must recover it.
+//! with the right flags must recover it. The `pitch-heave` runs keep the thesis' 40 panels
+//! and 160 steps a period, which the steps named below count in.
 
 mod common;
 
@@ -166,6 +167,10 @@ fn synthetic_piv_is_recovered() {
         "run",
         "pitch-heave",
         "--set",
+        "body.N=40",
+        "--set",
+        "time.steps_per_period=160",
+        "--set",
         "time.periods=2",
         "--out",
         rec.to_str().unwrap(),
@@ -297,6 +302,10 @@ fn outputs_and_errors() {
     let run = undulate(&[
         "run",
         "pitch-heave",
+        "--set",
+        "body.N=40",
+        "--set",
+        "time.steps_per_period=160",
         "--set",
         "time.periods=1",
         "--out",
@@ -550,6 +559,10 @@ fn field_like_fit_offset_and_median_test() {
         "run",
         "pitch-heave",
         "--set",
+        "body.N=40",
+        "--set",
+        "time.steps_per_period=160",
+        "--set",
         "time.periods=1",
         "--out",
         rec.to_str().unwrap(),
@@ -722,6 +735,10 @@ fn phase_bins_match_the_model_phase() {
     run_ok(&[
         "run",
         "pitch-heave",
+        "--set",
+        "body.N=40",
+        "--set",
+        "time.steps_per_period=160",
         "--set",
         "time.periods=3",
         "--out",

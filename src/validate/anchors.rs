@@ -305,9 +305,11 @@ fn small_amplitude(name: &str, overrides: &[String]) -> Case {
 }
 
 /// Pitching and heaving plate (Section 2.10): lift amplitude and phase against
-/// Theodorsen/Johnson once periodic, in the small-amplitude limit.
+/// Theodorsen/Johnson once periodic, in the small-amplitude limit, with N panels and the
+/// thesis' 160 steps a period.
 pub fn pitch_heave(n: usize) -> Vec<Anchor> {
-    let case = small_amplitude("pitch-heave", &[format!("body.N={n}")]);
+    let set = [format!("body.N={n}"), "time.steps_per_period=160".into()];
+    let case = small_amplitude("pitch-heave", &set);
     let th = pitch_heave_theory(&case);
     let recs = last_period(&case, &run(&case));
     let t: Vec<f64> = recs.iter().map(|r| r.t()).collect();
