@@ -393,7 +393,7 @@ fn tapered_small_wave_thrust(n_x: usize, n_y: usize, per: usize) -> (f64, f64) {
 /// The side-edge suction of a tapered planform (validation, the fluid impulse as the second
 /// method): on `swimmer3d-tapered`'s outline with Table 4.1's small wave the mean thrust from
 /// the pressure jump and the suctions is within 2% of the fluid impulse's at the case's
-/// 40 x 8 rings and 32 steps a period (+1.28%), and within 0.5% with both doubled (+0.16%).
+/// 40 x 8 rings and 32 steps a period (+1.30%), and within 0.5% with both doubled (+0.18%).
 /// Without the side edges' in-plane force, which the pressure jump cannot carry, 13.8% at
 /// 40 x 8; with it on the tip legs alone -0.24% and -1.51%, moving away.
 #[test]

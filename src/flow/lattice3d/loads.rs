@@ -78,6 +78,37 @@ pub fn velocity_jump(lat: &Lattice, gamma: &[f64]) -> Vec<Vec3> {
         .collect()
 }
 
+/// The bound sheet's mean velocity V_m at the collocation points, for the slip of the pressure
+/// jump (4.37): the field `v` of every bound segment there, with the chordwise legs of the
+/// point's own ring row taken in the row's plane, where their field is along its normal. A
+/// row's nodes lie on two quarter-chord lines extruded in Y, so the row is planar, and its
+/// collocation points lie off that plane by their chord's sagitta on a curved body. There a
+/// leg half a strip width w away gives a spanwise velocity of order Gamma sagitta / w^2, which
+/// the spanwise term of dP multiplies by a tip's steep d Gamma / d s_Y: refining the strips
+/// towards the tips made the pressure thrust diverge from the impulse's (issue 11).
+pub fn sheet_velocity(lat: &Lattice, kernel: &Kernel, gamma: &[f64], v: &[Vec3]) -> Vec<Vec3> {
+    let n_y = lat.n_y();
+    let first = usize::from(lat.span.mirrored);
+    let mut out = v.to_vec();
+    for i in 0..lat.n_x {
+        let mut legs = Segments::with_capacity(n_y + 1);
+        for c in first..=n_y {
+            let inboard = if c > 0 { gamma[i * n_y + c - 1] } else { 0.0 };
+            let outboard = if c < n_y { gamma[i * n_y + c] } else { 0.0 };
+            let (a, b) = (lat.rings.node(i, c), lat.rings.node(i + 1, c));
+            legs.push(a, b, inboard - outboard);
+        }
+        let chord = lat.rings.node(i + 1, 0) - lat.rings.node(i, 0);
+        let normal = chord.cross(&Vec3::y()).normalize();
+        let row = i * n_y..(i + 1) * n_y;
+        let own = legs.velocities(kernel, &lat.colloc[row.clone()], lat.span.mirrored);
+        for (k, w) in row.zip(own) {
+            out[k] -= w - w.dot(&normal) * normal;
+        }
+    }
+    out
+}
+
 /// The pressure jump dP = P(lower) - P(upper) at each collocation point (eq 4.37, errata
 /// fixed) in its two parts, as a 2D panel's (eq 2.47, issue 16): the convective slip . Delta V
 /// (slip V_m + V_w - V_b) and the unsteady d/dt of the potential jump at the panel's midpoint,

@@ -5,8 +5,8 @@
 //! beam consume as they consume the 2D panels' loads.
 
 use super::loads::{
-    ChordwiseLegs, PressureJump, StripLoad, Suction, side_edge_suction, strip_loads, suction,
-    suction_points,
+    ChordwiseLegs, PressureJump, StripLoad, Suction, sheet_velocity, side_edge_suction,
+    strip_loads, suction, suction_points,
 };
 use super::wake::Wake3d;
 use super::{FactoredLattice, Lattice, Span, at_span, steady_wake};
@@ -233,7 +233,12 @@ impl LatticeModel {
             (wake_vel, wake_at, wake_tips) = induced(&self.wake_segments(&lat, Some(&gamma)));
         }
         let bound = lat.segments(&gamma);
-        let v_m = bound.velocities(kernel, &lat.colloc, images);
+        let v_m = sheet_velocity(
+            &lat,
+            kernel,
+            &gamma,
+            &bound.velocities(kernel, &lat.colloc, images),
+        );
         let n_y = lat.n_y();
         let slip: Vec<Vec3> = (0..lat.n())
             .map(|k| v_m[k] + wake_vel[k] - lat.colloc_vel[k / n_y])
