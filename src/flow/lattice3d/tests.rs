@@ -291,4 +291,32 @@ fn impulsive_start_approaches_the_steady_lift() {
     assert!(err < 0.01, "{err}");
 }
 
+/// The bound sheet's mean velocity on a curved body (issue 11): at a mid-chord tip
+/// collocation point of `waving3d-ar02`'s wave at AR 0.05, the spanwise part of
+/// [`super::loads::sheet_velocity`] stays bounded as sine strips narrow the tip strip, while
+/// the bound segments' field there, its own row's chordwise legs passing the point off their
+/// plane at half a strip width, grows as the strips are refined: 12.7, 98.9, 511 against
+/// 0.031 at N_Y 10, 20, 40 (per unit ring strength, elliptic along the span as at a tip).
+#[test]
+fn sheet_velocity_stays_bounded_at_narrow_tip_strips() {
+    let case = crate::case::Case::load("waving3d-ar02", &[]).unwrap();
+    let geom = stations(case.midline().as_ref(), 60, 0.3, &Frame::swimming(1.0));
+    let l_y = 0.025;
+    let spanwise = |n_y: usize| {
+        let lat = Lattice::new(&geom, &Span::half(n_y, SpanPanelling::Sine, l_y), 0.004);
+        let gamma: Vec<f64> = (0..lat.n())
+            .map(|k| (1.0 - (lat.span.centre(k % n_y) / l_y).powi(2)).sqrt())
+            .collect();
+        let raw = lat.segments(&gamma).velocities(&KERNEL, &lat.colloc, true);
+        let sheet = super::loads::sheet_velocity(&lat, &KERNEL, &gamma, &raw);
+        let tip = 30 * n_y + n_y - 1;
+        (raw[tip].y.abs(), sheet[tip].y.abs())
+    };
+    let v: Vec<(f64, f64)> = [10, 20, 40].iter().map(|&n| spanwise(n)).collect();
+    println!("tip spanwise velocity, (raw, sheet) at N_Y 10, 20, 40: {v:.3?}");
+    assert!(v[2].0 > 4.0 * v[0].0, "the raw field grows: {v:?}");
+    let largest = v.iter().map(|p| p.1).fold(0.0, f64::max);
+    assert!(v[2].1 <= 1.5 * v[0].1 && largest < 0.1 * v[2].0, "{v:?}");
+}
+
 mod tapered;
