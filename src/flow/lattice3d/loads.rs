@@ -93,10 +93,8 @@ pub fn sheet_velocity(lat: &Lattice, kernel: &Kernel, gamma: &[f64], v: &[Vec3])
     for i in 0..lat.n_x {
         let mut legs = Segments::with_capacity(n_y + 1);
         for c in first..=n_y {
-            let inboard = if c > 0 { gamma[i * n_y + c - 1] } else { 0.0 };
-            let outboard = if c < n_y { gamma[i * n_y + c] } else { 0.0 };
             let (a, b) = (lat.rings.node(i, c), lat.rings.node(i + 1, c));
-            legs.push(a, b, inboard - outboard);
+            legs.push(a, b, lat.chordwise_strength(gamma, i, c));
         }
         let chord = lat.rings.node(i + 1, 0) - lat.rings.node(i, 0);
         let normal = chord.cross(&Vec3::y()).normalize();
@@ -291,14 +289,10 @@ impl ChordwiseLegs {
             .collect()
     }
 
-    /// Leg k's net strength, the inboard ring's less the outboard one's (a tip leg carries
-    /// its ring's alone).
+    /// Leg k's net strength ([`Lattice::chordwise_strength`]).
     fn strength(&self, lat: &Lattice, gamma: &[f64], k: usize) -> f64 {
-        let n_y = lat.n_y();
         let (i, c) = self.place[k];
-        let inboard = if c > 0 { gamma[i * n_y + c - 1] } else { 0.0 };
-        let outboard = if c < n_y { gamma[i * n_y + c] } else { 0.0 };
-        inboard - outboard
+        lat.chordwise_strength(gamma, i, c)
     }
 }
 

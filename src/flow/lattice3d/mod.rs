@@ -245,6 +245,15 @@ impl Lattice {
         &self.rings.nodes[self.n_x * w..]
     }
 
+    /// The net strength of the chordwise leg of station i on node column c at ring strengths
+    /// `gamma`: the inboard ring's less the outboard one's (a tip leg carries its ring's alone).
+    pub fn chordwise_strength(&self, gamma: &[f64], i: usize, c: usize) -> f64 {
+        let n_y = self.n_y();
+        let inboard = if c > 0 { gamma[i * n_y + c - 1] } else { 0.0 };
+        let outboard = if c < n_y { gamma[i * n_y + c] } else { 0.0 };
+        inboard - outboard
+    }
+
     /// Strengths of the trailing-edge rings.
     pub fn te_gamma<'a>(&self, gamma: &'a [f64]) -> &'a [f64] {
         &gamma[(self.n_x - 1) * self.n_y()..]

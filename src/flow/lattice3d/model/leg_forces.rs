@@ -38,14 +38,9 @@ fn kutta_joukowski(model: &LatticeModel, trial: &LatticeTrial, row_vel: &[Vec3])
     }
     for r in 0..n_x {
         for c in 1..=n_y {
-            let outboard = if c < n_y { g(r, c) } else { 0.0 };
             let v = 0.5 * (row_vel[r] + row_vel[r + 1]);
-            legs.push((
-                rings.node(r, c),
-                rings.node(r + 1, c),
-                g(r, c - 1) - outboard,
-                v,
-            ));
+            let gamma = lat.chordwise_strength(&trial.ring_gamma, r, c);
+            legs.push((rings.node(r, c), rings.node(r + 1, c), gamma, v));
         }
     }
     let (wake, wake_gamma) = model.trial_wake(trial);
